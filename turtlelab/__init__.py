@@ -1,0 +1,91 @@
+"""turtlelab: a mobile-robotics course lab for the TurtleBot3 Burger.
+
+The same lab code drives a fast 2D simulator (the default) or the real robot::
+
+    import turtlelab
+    from turtlelab import move_to, Gains
+
+    with turtlelab.connect(world="square", seed=1) as robot:
+        pose = robot.odometry().pose
+        robot.drive(*move_to((1.0, 0.5), pose)[:2])
+        robot.sleep(0.1)
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from .backends import connect
+from .contract import ContractError, Event, Robot, RobotClosedError, check_robot
+from .control import Gains, MoveToCommand, move_to
+from .data import data_dir, data_path
+from .errors import BackendUnavailableError, ConfigError, MissingExtraError, TurtlelabError, WorldFileError
+from .frames import compose, inverse, relative_pose, robot_to_world, rotation, world_to_robot, wrap_angle
+from .kinematics import integrate_pose, unicycle_to_wheels, wheels_to_unicycle
+from .readings import Imu, Odometry
+from .run import Observation, Trace, run
+from .scan import Scan
+from .spec import BURGER, LAB_LIMITS, LDS01, SPEC_LIMITS, LidarSpec, Limits, RobotSpec
+
+__version__ = "0.1.0"
+
+__all__ = [
+    # the backend switch and the contract
+    "connect",
+    "Robot",
+    "check_robot",
+    "Event",
+    # readings
+    "Odometry",
+    "Imu",
+    "Scan",
+    # the robot's numbers
+    "BURGER",
+    "LDS01",
+    "LAB_LIMITS",
+    "SPEC_LIMITS",
+    "Limits",
+    "RobotSpec",
+    "LidarSpec",
+    # frames and kinematics
+    "wrap_angle",
+    "rotation",
+    "world_to_robot",
+    "robot_to_world",
+    "compose",
+    "inverse",
+    "relative_pose",
+    "unicycle_to_wheels",
+    "wheels_to_unicycle",
+    "integrate_pose",
+    # control and runs
+    "move_to",
+    "Gains",
+    "MoveToCommand",
+    "run",
+    "Trace",
+    "Observation",
+    # files
+    "data_dir",
+    "data_path",
+    # errors
+    "TurtlelabError",
+    "ConfigError",
+    "WorldFileError",
+    "MissingExtraError",
+    "BackendUnavailableError",
+    "RobotClosedError",
+    "ContractError",
+    # submodules loaded on first use
+    "sim",
+    "plotting",
+]
+
+# Heavy or backend-specific parts load on first attribute access (turtlelab.sim, turtlelab.plotting).
+_LAZY_SUBMODULES = {"sim", "plotting", "robot"}
+
+
+def __getattr__(name: str):
+    if name in _LAZY_SUBMODULES:
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'turtlelab' has no attribute {name!r}")

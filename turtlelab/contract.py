@@ -1,0 +1,293 @@
+"""The robot contract every backend meets, and the public check that proves it.
+
+A lab loop reads like the ROS idiom (read sensors, compute, command, wait)::
+
+    with turtlelab.connect() as robot:    # leaving the block, by error or Ctrl-C too, stops the robot
+        pose = robot.odometry().pose
+        v, w = move_to(goal, pose, gains)
+        robot.drive(v, w)                 # clamped to robot.limits, always
+        robot.sleep(0.1)
+
+Element by element:
+
+``odometry() -> Odometry``
+    The robot's own pose estimate in its odometry frame and the measured body velocities.
+``scan() -> Scan``
+    The latest complete LiDAR revolution; invalid beams are marked by ``Scan.valid``.
+``imu() -> Imu``
+    IMU yaw and yaw rate.
+``drive(v_mps, w_radps) -> (v, w)``
+    Command body velocities. NaN or inf stops the robot and raises ConfigError; anything
+    else is clamped to ``limits`` (including each wheel, keeping the curvature) and the
+    command actually sent is returned and kept as ``last_command``.
+``stop()``
+    Command zero velocity now.
+``sleep(dt_s)``
+    Let ``dt_s`` > 0 seconds pass: the simulator advances simulated time, a real robot paces wall time.
+``time() -> float``
+    The backend's clock [s]; sensor stamps use it.
+``true_pose() -> ndarray | None``
+    Ground truth (3,) in the world frame where the backend knows it (the simulator), else None.
+``pop_events() -> list[Event]``
+    Events since the last call (a collision, a safety stop), oldest first.
+context manager, ``close()``
+    Leaving ``with robot:`` stops the robot whatever the reason and keeps the connection;
+    ``close()`` stops it and releases the backend. Commands after ``close()`` raise.
+
+Backends subclass :class:`Robot` and implement the underscored hooks; validation and
+limits live here, once, around every backend.
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ._validate import finite_float, positive_float
+from .errors import ConfigError, TurtlelabError
+from .readings import Imu, Odometry
+from .scan import Scan
+from .spec import LAB_LIMITS, Limits
+
+__all__ = ["Robot", "Event", "RobotClosedError", "ContractError", "check_robot"]
+
+
+class RobotClosedError(TurtlelabError, RuntimeError):
+    """A command or reading was asked of a robot after ``close()``."""
+
+
+class ContractError(TurtlelabError, AssertionError):
+    """A backend broke the robot contract (raised by :func:`check_robot`)."""
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something that happened during a run: ``kind`` (e.g. "collision"), when, and details."""
+
+    stamp_s: float
+    kind: str
+    detail: dict[str, Any] = field(default_factory=dict)
+
+
+class Robot(abc.ABC):
+    """Base of every backend: validation, limits and stop-on-exit, around the hooks below."""
+
+    def __init__(self, limits: Limits = LAB_LIMITS):
+        if not isinstance(limits, Limits):
+            raise ConfigError(f"limits must be a turtlelab.Limits, got {limits!r}")
+        self._limits = limits
+        self._last_command = (0.0, 0.0)
+        self._closed = False
+        self._events: list[Event] = []
+
+    # ----- what a backend implements -------------------------------------------------------
+    @abc.abstractmethod
+    def odometry(self) -> Odometry: ...
+
+    @abc.abstractmethod
+    def scan(self) -> Scan: ...
+
+    @abc.abstractmethod
+    def imu(self) -> Imu: ...
+
+    @abc.abstractmethod
+    def time(self) -> float: ...
+
+    @abc.abstractmethod
+    def _send_command(self, v_mps: float, w_radps: float) -> None:
+        """Send an already validated and clamped command."""
+
+    @abc.abstractmethod
+    def _advance(self, dt_s: float) -> None:
+        """Let dt_s > 0 seconds pass."""
+
+    def _release(self) -> None:
+        """Free the backend's resources (connections, threads); called once by close()."""
+
+    # ----- the contract, implemented once ----------------------------------------------------
+    @property
+    def limits(self) -> Limits:
+        """The velocity envelope every command is clamped to."""
+        return self._limits
+
+    @property
+    def last_command(self) -> tuple[float, float]:
+        """The last (v [m/s], w [rad/s]) actually sent, after clamping."""
+        return self._last_command
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    def drive(self, v_mps: float, w_radps: float) -> tuple[float, float]:
+        """Command body velocities; returns the (v, w) actually sent after clamping."""
+        self._check_open()
+        try:
+            v = finite_float("v_mps", v_mps)
+            w = finite_float("w_radps", w_radps)
+        except ConfigError:
+            self.stop()
+            raise
+        v, w = self._limits.clamp(v, w)
+        self._send_command(v, w)
+        self._last_command = (v, w)
+        return v, w
+
+    def stop(self) -> None:
+        """Command zero velocity."""
+        if self._closed:
+            return
+        self._send_command(0.0, 0.0)
+        self._last_command = (0.0, 0.0)
+
+    def sleep(self, dt_s: float) -> None:
+        """Let dt_s > 0 seconds pass (simulated time on the simulator, wall time on a robot)."""
+        self._check_open()
+        self._advance(positive_float("dt_s", dt_s))
+
+    def true_pose(self) -> np.ndarray | None:
+        """Ground-truth pose (3,) in the world frame where known; None on a real robot."""
+        return None
+
+    def pop_events(self) -> list[Event]:
+        """Events recorded since the last call, oldest first."""
+        events, self._events = self._events, []
+        return events
+
+    def _record_event(self, kind: str, **detail: Any) -> None:
+        self._events.append(Event(self.time(), kind, detail))
+
+    def close(self) -> None:
+        """Stop the robot and release the backend. Idempotent."""
+        if self._closed:
+            return
+        try:
+            self.stop()
+        finally:
+            self._closed = True
+            self._release()
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise RobotClosedError(f"{type(self).__name__} is closed; connect again with turtlelab.connect()")
+
+    def __enter__(self):
+        self._check_open()
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> bool:
+        if exc_type is None:
+            self.stop()
+        else:
+            try:
+                self.stop()
+            except Exception:  # never hide the error that ended the block
+                pass
+        return False
+
+
+# ----- the conformance check ------------------------------------------------------------------
+def _require(condition: bool, message: str) -> None:
+    if not condition:
+        raise ContractError(message)
+
+
+def _check_odometry(odom: object) -> None:
+    _require(isinstance(odom, Odometry), f"odometry() must return an Odometry, got {type(odom).__name__}")
+    _require(odom.pose.shape == (3,), f"odometry().pose must have shape (3,), got {odom.pose.shape}")
+    _require(bool(np.all(np.isfinite(odom.pose))), f"odometry().pose must be finite, got {odom.pose}")
+    _require(-math.pi < odom.theta <= math.pi, f"odometry() heading must be wrapped to (-pi, pi], got {odom.theta}")
+    _require(math.isfinite(odom.stamp_s), f"odometry().stamp_s must be finite, got {odom.stamp_s}")
+
+
+def _check_scan(scan: object) -> None:
+    _require(isinstance(scan, Scan), f"scan() must return a Scan, got {type(scan).__name__}")
+    _require(len(scan) > 0, "scan() must hold at least one beam")
+    _require(scan.valid.shape == scan.ranges_m.shape, "Scan.valid must mark every beam")
+    _require(0 < scan.range_min_m < scan.range_max_m, f"scan range window is not ordered: {scan.range_min_m}..{scan.range_max_m}")
+    _require(bool(np.all(np.isfinite(scan.angles_rad))), "scan beam angles must be finite")
+    points = scan.points_sensor()
+    _require(points.shape == (int(scan.valid.sum()), 2), "Scan.points_sensor() must give one point per valid beam")
+
+
+def _check_imu(imu: object) -> None:
+    _require(isinstance(imu, Imu), f"imu() must return an Imu, got {type(imu).__name__}")
+    _require(math.isfinite(imu.yaw_rad) and math.isfinite(imu.yaw_rate_radps), f"imu() must be finite, got {imu}")
+
+
+def check_robot(robot: Robot, *, dt_s: float = 0.1, drive_test: bool = True) -> None:
+    """Check that ``robot`` meets the contract; raise ContractError at the first breach.
+
+    With ``drive_test`` the check moves the robot: about 1.5 cm forward at 0.05 m/s and a
+    command beyond the limits that is stopped at once. On a real robot, give it 0.3 m of
+    free floor ahead. The robot is stopped when the check ends, pass or fail.
+    """
+    _require(isinstance(robot, Robot), f"a robot must subclass turtlelab.Robot, got {type(robot).__name__}")
+    try:
+        t0 = robot.time()
+        _require(isinstance(t0, float) and math.isfinite(t0), f"time() must be a finite float, got {t0!r}")
+        _check_odometry(robot.odometry())
+        _check_scan(robot.scan())
+        _check_imu(robot.imu())
+
+        for bad in (0.0, -dt_s, math.nan):
+            try:
+                robot.sleep(bad)
+            except ConfigError:
+                pass
+            else:
+                raise ContractError(f"sleep({bad}) must raise ConfigError")
+        robot.sleep(dt_s)
+        _require(robot.time() > t0, f"sleep({dt_s}) must advance time(): {t0} -> {robot.time()}")
+
+        robot.stop()
+        _require(robot.last_command == (0.0, 0.0), f"stop() must leave last_command (0, 0), got {robot.last_command}")
+        if not drive_test:
+            return
+
+        limits = robot.limits
+        sent = robot.drive(10.0, -10.0)
+        robot.stop()
+        _require(limits.allows(*sent), f"drive(10, -10) sent {sent}, outside the limits {limits}")
+        _require(sent[0] > 0 and sent[1] < 0, f"clamping must keep the command's direction, got {sent}")
+
+        robot.drive(0.05, 0.0)
+        for bad in ((math.nan, 0.0), (0.0, math.inf)):
+            try:
+                robot.drive(*bad)
+            except ConfigError:
+                pass
+            else:
+                raise ContractError(f"drive{bad} must raise ConfigError")
+            _require(robot.last_command == (0.0, 0.0), f"drive{bad} must stop the robot, last_command is {robot.last_command}")
+
+        start = robot.odometry().pose
+        robot.drive(0.05, 0.0)
+        for _ in range(3):
+            robot.sleep(dt_s)
+        robot.stop()
+        moved = robot.odometry().pose[:2] - start[:2]
+        heading = np.array([math.cos(start[2]), math.sin(start[2])])
+        _require(float(moved @ heading) > 0.0, f"drive(0.05, 0) then sleep must move the robot forward, moved {moved}")
+
+        for interrupt in (RuntimeError("controller failed"), KeyboardInterrupt()):
+            try:
+                with robot:
+                    robot.drive(0.05, 0.0)
+                    raise interrupt
+            except type(interrupt):
+                pass
+            _require(
+                robot.last_command == (0.0, 0.0),
+                f"leaving `with robot:` by {type(interrupt).__name__} must stop the robot, last_command is {robot.last_command}",
+            )
+        with robot:
+            robot.drive(0.05, 0.0)
+        _require(robot.last_command == (0.0, 0.0), "leaving `with robot:` normally must stop the robot")
+    finally:
+        if not robot.closed:
+            robot.stop()

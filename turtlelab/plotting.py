@@ -1,0 +1,83 @@
+"""Figures of worlds, runs and scans (matplotlib). Each function draws on ``ax`` and returns it."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.patches import Circle as CirclePatch
+from matplotlib.patches import Polygon
+
+from .frames import robot_to_world
+from .spec import BURGER
+
+__all__ = ["plot_world", "plot_robot", "plot_trace", "plot_scan", "new_axes"]
+
+
+def new_axes(ax=None, figsize=(6, 5)):
+    """``ax`` if given, else a fresh equal-aspect axes with x/y labels in metres."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=figsize)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    return ax
+
+
+def plot_world(world, ax=None, *, show_goals: bool = True):
+    """Walls and box edges as lines, circles as discs, goals as crosses, bays shaded."""
+    ax = new_axes(ax)
+    for (x0, y0), (x1, y1) in world.segments:
+        ax.plot([x0, x1], [y0, y1], color="k", lw=2, solid_capstyle="round")
+    for box in world.boxes:
+        ax.add_patch(Polygon(box.corners(), closed=True, color="0.4"))
+    for circle in world.circles:
+        ax.add_patch(CirclePatch(circle.center, circle.radius, color="0.4"))
+    for bay in world.bays.values():
+        ax.add_patch(Polygon(bay.corners(), closed=True, color="tab:green", alpha=0.15))
+        ax.annotate(bay.name, bay.center, ha="center", va="center", color="tab:green")
+    if show_goals:
+        for goal in world.goals.values():
+            ax.plot(*goal.position, "x", color="tab:red")
+            ax.annotate(goal.name, goal.position, textcoords="offset points", xytext=(4, 4), color="tab:red")
+    xmin, ymin, xmax, ymax = world.bounds
+    margin = 0.1
+    ax.set_xlim(xmin - margin, xmax + margin)
+    ax.set_ylim(ymin - margin, ymax + margin)
+    return ax
+
+
+def plot_robot(pose_WR, ax=None, *, color="tab:blue", spec=BURGER):
+    """The robot's footprint at ``pose_WR`` with an arrow along its heading."""
+    ax = new_axes(ax)
+    ax.add_patch(Polygon(robot_to_world(spec.footprint, pose_WR), closed=True, fill=False, color=color))
+    x, y, theta = pose_WR
+    ax.arrow(x, y, 0.08 * np.cos(theta), 0.08 * np.sin(theta), width=0.005, color=color, length_includes_head=True)
+    return ax
+
+
+def plot_trace(trace, ax=None, *, world=None, truth=True, odometry=True, estimate=True):
+    """The path of a run: ground truth, odometry and estimate, with collisions marked."""
+    world = world if world is not None else trace.world
+    ax = plot_world(world, ax) if world is not None else new_axes(ax)
+    if truth and np.isfinite(trace.truth).any():
+        ax.plot(*trace.truth[:, :2].T, color="tab:blue", label="ground truth")
+        plot_robot(trace.truth[-1], ax, color="tab:blue")
+    if odometry and len(trace):
+        ax.plot(*trace.odometry[:, :2].T, "--", color="tab:orange", label="odometry")
+    if estimate and np.isfinite(trace.estimate).any():
+        ax.plot(*trace.estimate[:, :2].T, ":", color="tab:purple", label="estimate")
+    for event in trace.events_of("collision"):
+        ax.plot(*event.detail["pose"][:2], "o", mfc="none", mec="red", ms=12, label="collision")
+    ax.legend(loc="best", fontsize="small")
+    return ax
+
+
+def plot_scan(scan, pose_WR=(0.0, 0.0, 0.0), ax=None, *, color="tab:red", label="scan"):
+    """The valid returns of ``scan`` as points, in the world frame seen from ``pose_WR``.
+
+    With the default pose the points are drawn in the robot frame.
+    """
+    ax = new_axes(ax)
+    points = scan.points_world(pose_WR)
+    ax.plot(points[:, 0], points[:, 1], ".", ms=3, color=color, label=label)
+    return ax

@@ -1,0 +1,186 @@
+"""The control loop, and the trace it records.
+
+``run(robot, controller)`` repeats the ROS idiom (read sensors, compute, command, wait) and
+records everything the plots and checks need::
+
+    trace = run(robot, lambda obs: move_to(goal, obs.odometry.pose)[:2], dt_s=0.1)
+
+A controller takes an :class:`Observation` and returns ``(v, w)``, or None when it is
+done. It can keep the current scan in the trace (``obs.keep_scan("corner 1")``) and note
+events (``obs.note("arrived", goal="A")``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ._validate import positive_float
+from .contract import Event, Robot
+from .kinematics import unicycle_to_wheels
+from .readings import Odometry
+from .scan import Scan
+
+__all__ = ["Observation", "KeptScan", "Trace", "run"]
+
+
+@dataclass(frozen=True)
+class KeptScan:
+    """A scan kept in the trace, with the poses it was taken at."""
+
+    label: str
+    scan: Scan
+    odometry_pose: np.ndarray
+    true_pose: np.ndarray | None
+
+
+class Trace:
+    """What a run recorded, one row per control step.
+
+    Arrays (n rows): ``t_s``, ``command`` (n, 2) as the controller asked, ``sent`` (n, 2)
+    after clamping, ``wheels_mps`` (n, 2) left/right wheel speeds sent, ``odometry`` (n, 3),
+    ``truth`` (n, 3; NaN where unknown), ``estimate`` (n, 3; NaN without an estimator).
+    Also ``scans`` (kept scans) and ``events`` (collisions, arrivals, the end of the run).
+    """
+
+    def __init__(self, world=None):
+        self.world = world
+        self._rows: list[tuple] = []
+        self.scans: list[KeptScan] = []
+        self.events: list[Event] = []
+
+    def record(self, t_s, command, sent, wheels, odometry_pose, true_pose, estimate) -> None:
+        self._rows.append((t_s, *command, *sent, *wheels, *odometry_pose, *true_pose, *estimate))
+        self.__dict__.pop("_table", None)
+
+    @property
+    def _matrix(self) -> np.ndarray:
+        if "_table" not in self.__dict__:
+            self.__dict__["_table"] = np.array(self._rows, dtype=float).reshape(-1, 16)
+        return self.__dict__["_table"]
+
+    def __len__(self) -> int:
+        return len(self._rows)
+
+    t_s = property(lambda self: self._matrix[:, 0])
+    command = property(lambda self: self._matrix[:, 1:3])
+    sent = property(lambda self: self._matrix[:, 3:5])
+    wheels_mps = property(lambda self: self._matrix[:, 5:7])
+    odometry = property(lambda self: self._matrix[:, 7:10])
+    truth = property(lambda self: self._matrix[:, 10:13])
+    estimate = property(lambda self: self._matrix[:, 13:16])
+
+    def events_of(self, kind: str) -> list[Event]:
+        return [e for e in self.events if e.kind == kind]
+
+    @property
+    def collided(self) -> bool:
+        return bool(self.events_of("collision"))
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.t_s[-1] - self.t_s[0]) if len(self) else 0.0
+
+    def drift_m(self) -> np.ndarray:
+        """(n,) distance between odometry and ground truth at each step [m] (NaN if no truth)."""
+        return np.hypot(*(self.odometry[:, :2] - self.truth[:, :2]).T)
+
+    def save(self, path: str | Path) -> None:
+        """Save the arrays and events to a .npz file (scans are not saved)."""
+        events = np.array([(e.stamp_s, e.kind, repr(e.detail)) for e in self.events], dtype=object)
+        np.savez_compressed(path, table=self._matrix, events=events)
+
+    @classmethod
+    def load(cls, path: str | Path) -> Trace:
+        with np.load(path, allow_pickle=True) as data:
+            trace = cls()
+            trace._rows = [tuple(row) for row in data["table"]]
+            trace.events = [Event(float(t), str(kind), {"repr": detail}) for t, kind, detail in data["events"]]
+        return trace
+
+
+class Observation:
+    """What a controller sees at one step: time, odometry, the scan (read on first use)."""
+
+    def __init__(self, robot: Robot, trace: Trace, t_s: float, odometry: Odometry):
+        self._robot = robot
+        self._trace = trace
+        self.t_s = t_s
+        self.odometry = odometry
+        self._scan: Scan | None = None
+
+    @property
+    def pose(self) -> np.ndarray:
+        """The odometry pose [x, y, theta]."""
+        return self.odometry.pose
+
+    @property
+    def scan(self) -> Scan:
+        if self._scan is None:
+            self._scan = self._robot.scan()
+        return self._scan
+
+    def keep_scan(self, label: str = "") -> Scan:
+        """Keep the current scan in the trace, with the poses it was taken at."""
+        truth = self._robot.true_pose()
+        self._trace.scans.append(KeptScan(label, self.scan, self.odometry.pose, truth))
+        return self.scan
+
+    def note(self, kind: str, **detail) -> None:
+        """Record an event in the trace at this step."""
+        self._trace.events.append(Event(self.t_s, kind, detail))
+
+
+Controller = Callable[[Observation], "tuple[float, float] | None"]
+Estimator = Callable[[Observation, "tuple[float, float]"], np.ndarray]
+
+_NAN3 = (math.nan, math.nan, math.nan)
+
+
+def run(
+    robot: Robot,
+    controller: Controller,
+    *,
+    dt_s: float = 0.1,
+    max_time_s: float = 60.0,
+    estimator: Estimator | None = None,
+    world=None,
+) -> Trace:
+    """Run ``controller`` on ``robot`` every ``dt_s`` until it returns None or ``max_time_s`` passes.
+
+    The robot is stopped when the run ends, however it ends. ``estimator(obs, sent)``, if
+    given, returns a pose estimate (3,) recorded each step. Ends with an event "done" or
+    "timeout".
+    """
+    dt_s = positive_float("dt_s", dt_s)
+    max_time_s = positive_float("max_time_s", max_time_s)
+    trace = Trace(world if world is not None else getattr(robot, "world", None))
+    half_track = robot.limits.half_track_m
+    with robot:
+        t_end = robot.time() + max_time_s
+        while True:
+            t = robot.time()
+            odometry = robot.odometry()
+            obs = Observation(robot, trace, t, odometry)
+            if t >= t_end - 1e-9:
+                obs.note("timeout", max_time_s=max_time_s)
+                break
+            command = controller(obs)
+            if command is None:
+                obs.note("done")
+                break
+            v, w = command[0], command[1]
+            sent = robot.drive(v, w)
+            estimate = estimator(obs, sent) if estimator is not None else _NAN3
+            truth = robot.true_pose()
+            wheels = unicycle_to_wheels(*sent, half_track)
+            trace.record(t, (v, w), sent, wheels, odometry.pose, _NAN3 if truth is None else truth, estimate)
+            robot.sleep(dt_s)
+            trace.events.extend(robot.pop_events())
+    truth = robot.true_pose()
+    trace.record(robot.time(), (0.0, 0.0), (0.0, 0.0), (0.0, 0.0), robot.odometry().pose, _NAN3 if truth is None else truth, _NAN3)
+    return trace

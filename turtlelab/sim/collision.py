@@ -1,0 +1,63 @@
+"""Does the robot's footprint touch anything? Exact tests in the robot frame.
+
+The footprint is the rectangle [x_min, x_max] x [y_min, y_max] of the robot frame. Each
+segment is brought into the robot frame and clipped against the rectangle (Liang-Barsky):
+for the segment a + s (b - a), s in [0, 1], it touches the rectangle when the entering
+parameter max over the p_k < 0 of q_k / p_k does not exceed the leaving parameter min over
+the p_k > 0 of q_k / p_k. A circle touches when the rectangle's nearest point to its centre
+is closer than its radius.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..frames import world_to_robot
+from ..spec import RobotSpec
+
+__all__ = ["footprint_collides", "footprint_rectangle", "clearance_m"]
+
+
+def footprint_rectangle(spec: RobotSpec) -> tuple[float, float, float, float]:
+    """(x_min, y_min, x_max, y_max) of the footprint in the robot frame [m]."""
+    f = spec.footprint
+    return (*f.min(axis=0), *f.max(axis=0))
+
+
+def footprint_collides(world, pose_WR, spec: RobotSpec) -> bool:
+    """True when the footprint at ``pose_WR`` touches a segment or circle of ``world``."""
+    x_min, y_min, x_max, y_max = footprint_rectangle(spec)
+    if len(world.segments):
+        a = world_to_robot(world.segments[:, 0], pose_WR)
+        b = world_to_robot(world.segments[:, 1], pose_WR)
+        d = b - a
+        p = np.stack([-d[:, 0], d[:, 0], -d[:, 1], d[:, 1]], axis=1)  # (S, 4)
+        q = np.stack([a[:, 0] - x_min, x_max - a[:, 0], a[:, 1] - y_min, y_max - a[:, 1]], axis=1)
+        parallel_outside = np.any((p == 0.0) & (q < 0.0), axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = q / p
+        s_enter = np.max(np.where(p < 0.0, ratio, 0.0), axis=1, initial=0.0)
+        s_leave = np.min(np.where(p > 0.0, ratio, 1.0), axis=1, initial=1.0)
+        if np.any(~parallel_outside & (s_enter <= s_leave)):
+            return True
+    if len(world.circle_array):
+        centers = world_to_robot(world.circle_array[:, :2], pose_WR)
+        nearest = np.clip(centers, (x_min, y_min), (x_max, y_max))
+        if np.any(np.hypot(*(centers - nearest).T) <= world.circle_array[:, 2]):
+            return True
+    return False
+
+
+def clearance_m(world, point_W) -> float:
+    """Distance [m] from a world point to the nearest segment or circle edge (inf if none)."""
+    best = np.inf
+    point = np.asarray(point_W, dtype=float)
+    if len(world.segments):
+        a, b = world.segments[:, 0], world.segments[:, 1]
+        e = b - a
+        s = np.clip(np.einsum("ij,ij->i", point - a, e) / np.einsum("ij,ij->i", e, e), 0.0, 1.0)
+        best = min(best, float(np.min(np.hypot(*(a + s[:, None] * e - point).T))))
+    if len(world.circle_array):
+        c = world.circle_array
+        best = min(best, float(np.min(np.abs(np.hypot(*(c[:, :2] - point).T) - c[:, 2]))))
+    return best

@@ -1,0 +1,107 @@
+"""Shapes of a simulated world: walls, boxes, circles, goals and parking bays.
+
+All coordinates are in the world frame [m]; headings are [rad]. A world's geometry is
+flattened once into arrays (segments and circles) that the ray caster and the collision
+checker use.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..frames import rotation
+
+__all__ = ["Wall", "Box", "Circle", "Goal", "Bay"]
+
+
+@dataclass(frozen=True)
+class Wall:
+    """A straight wall from ``start`` to ``end``, of no thickness."""
+
+    start: tuple[float, float]
+    end: tuple[float, float]
+
+    def segments(self) -> np.ndarray:
+        return np.array([[self.start, self.end]], dtype=float)
+
+
+def _rectangle_corners(center, heading_rad: float, length_m: float, width_m: float) -> np.ndarray:
+    """(4, 2) corners of a rectangle, counter-clockwise; length runs along the heading."""
+    half = 0.5 * np.array([[-length_m, -width_m], [length_m, -width_m], [length_m, width_m], [-length_m, width_m]])
+    return half @ rotation(heading_rad).T + np.asarray(center, dtype=float)
+
+
+def _closed_polygon_segments(corners: np.ndarray) -> np.ndarray:
+    return np.stack([corners, np.roll(corners, -1, axis=0)], axis=1)
+
+
+@dataclass(frozen=True)
+class Box:
+    """A solid rectangle: ``size`` = (length along the heading, width) [m]."""
+
+    center: tuple[float, float]
+    size: tuple[float, float]
+    heading_rad: float = 0.0
+
+    def corners(self) -> np.ndarray:
+        return _rectangle_corners(self.center, self.heading_rad, *self.size)
+
+    def segments(self) -> np.ndarray:
+        return _closed_polygon_segments(self.corners())
+
+
+@dataclass(frozen=True)
+class Circle:
+    """A solid disc (a post, a bin)."""
+
+    center: tuple[float, float]
+    radius: float
+
+
+@dataclass(frozen=True)
+class Goal:
+    """A named point to drive to; ``heading_rad`` is None when any heading will do."""
+
+    name: str
+    position: tuple[float, float]
+    heading_rad: float | None = None
+
+
+@dataclass(frozen=True)
+class Bay:
+    """A parking bay: a clear rectangle ``size`` = (depth, width) [m] entered along ``heading_rad``.
+
+    A robot parked in the bay stands at ``center`` facing ``heading_rad``. With ``walls`` the
+    bay is a three-sided box: a back wall across the far end and two side walls; the open
+    side faces -heading, where the robot drives in.
+    """
+
+    name: str
+    center: tuple[float, float]
+    size: tuple[float, float]
+    heading_rad: float = 0.0
+    walls: bool = True
+
+    def corners(self) -> np.ndarray:
+        """(4, 2) corners of the clear area: back-right, ... counter-clockwise from entrance-right."""
+        return _rectangle_corners(self.center, self.heading_rad, *self.size)
+
+    def segments(self) -> np.ndarray:
+        if not self.walls:
+            return np.zeros((0, 2, 2))
+        entrance_right, back_right, back_left, entrance_left = self.corners()
+        return np.array([[entrance_right, back_right], [back_right, back_left], [back_left, entrance_left]])
+
+    @property
+    def pose(self) -> np.ndarray:
+        """(3,) the parked pose [x, y, theta]."""
+        return np.array([self.center[0], self.center[1], self.heading_rad], dtype=float)
+
+    def contains(self, points_W) -> np.ndarray:
+        """True for each (n, 2) point inside the clear area."""
+        d = np.asarray(points_W, dtype=float) - np.asarray(self.center, dtype=float)
+        c, s = np.cos(self.heading_rad), np.sin(self.heading_rad)
+        along, across = d @ np.array([c, s]), d @ np.array([-s, c])
+        return (np.abs(along) <= 0.5 * self.size[0]) & (np.abs(across) <= 0.5 * self.size[1])

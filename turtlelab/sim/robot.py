@@ -1,0 +1,260 @@
+"""The simulated TurtleBot3 Burger: the robot contract over an exact 2D world.
+
+Each ``sleep(dt)`` advances simulated time in internal steps of 10 ms. In each step:
+
+1. The wheels track the commanded wheel speeds  v_l = v - L w,  v_r = v + L w  exactly;
+   the encoders measure them.
+2. On the floor each wheel moves at its encoder speed times (true radius / nominal radius)
+   times (1 + slip), and the body moves at  v = (v_r + v_l) / 2,  w = (v_r - v_l) / (2 L_true):
+   an exact arc per step (``kinematics.integrate_poses``).
+3. The gyro reads w + bias + white noise; its integral is the IMU yaw.
+4. Odometry integrates the encoder distance along the IMU yaw, as the Burger's own node does.
+5. If the footprint would touch anything, the robot stops at the contact (found by
+   bisection) and a "collision" event is recorded; it never passes through.
+
+The LiDAR completes a revolution every 0.2 s; ``scan()`` returns the latest one, cast
+exactly from the pose at that moment (lazily, on first request).
+
+Simulator-only extras, which a real robot does not have: ``true_pose()`` (also in the
+contract, None on a robot), ``place()``, ``reset()``, ``world``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._validate import pose_array
+from ..contract import Robot
+from ..errors import ConfigError
+from ..frames import robot_to_world, wrap_angle
+from ..kinematics import integrate_pose, integrate_poses, unicycle_to_wheels
+from ..readings import Imu, Odometry
+from ..scan import Scan
+from ..spec import BURGER, LAB_LIMITS, LDS01, LidarSpec, Limits, RobotSpec
+from .collision import clearance_m, footprint_collides
+from .noise import SimNoise
+from .raycast import cast_rays
+from .world import World, load_world
+
+__all__ = ["SimRobot", "SUBSTEP_S"]
+
+SUBSTEP_S = 0.01  # internal integration step [s]
+_BISECTION_STEPS = 16  # contact found to within 2^-16 of one internal step
+
+
+class SimRobot(Robot):
+    """A simulated Burger in ``world``.
+
+    world: a shipped world's name ("empty", "square", "parking"), a path to a .toml file, or a World
+    start: pose [x, y, theta] or a goal/bay name of the world; default: the world's start
+    seed: seeds the robot's own random generators (None: fresh entropy, not repeatable)
+    noise: True (realistic defaults), False (perfect robot) or a SimNoise
+    limits: the velocity envelope (default: the report's 0.16 m/s, 2.5 rad/s)
+    """
+
+    def __init__(
+        self,
+        world: str | World = "empty",
+        *,
+        start=None,
+        seed: int | None = None,
+        noise: bool | SimNoise = True,
+        limits: Limits = LAB_LIMITS,
+    ):
+        super().__init__(limits)
+        self.world = world if isinstance(world, World) else load_world(world)
+        self.noise = SimNoise.coerce(noise)
+        self.spec: RobotSpec = BURGER
+        self.lidar: LidarSpec = LDS01
+        self._start = self._resolve_start(start)
+        self.reset(seed=seed)
+
+    # ----- simulator extras ----------------------------------------------------------------
+    def reset(self, start=None, *, seed: int | None = None) -> None:
+        """Simulator only: back to ``start`` (default: the start given at creation) at t = 0.
+
+        A given ``seed`` restarts the random generators, so a run repeats bit for bit.
+        The robot's calibration errors are drawn anew from the seed.
+        """
+        if start is not None:
+            self._start = self._resolve_start(start)
+        if seed is not None or not hasattr(self, "_seed"):
+            # without a seed, draw one once: reset() then still repeats this robot's run
+            self._seed = seed if seed is not None else np.random.SeedSequence().entropy
+        motion_seed, imu_seed, lidar_seed = np.random.SeedSequence(self._seed).spawn(3)
+        self._rng_motion = np.random.default_rng(motion_seed)
+        self._rng_imu = np.random.default_rng(imu_seed)
+        self._rng_lidar = np.random.default_rng(lidar_seed)
+
+        n = self.noise
+        draw = self._rng_motion.normal
+        self._radius_scale = 1.0 + draw(0.0, n.wheel_radius_error, size=2)  # (left, right), true / nominal
+        self._half_track_true_m = self.spec.half_track_m * (1.0 + draw(0.0, n.half_track_error))
+        self._gyro_bias_radps = float(draw(0.0, n.gyro_bias_radps))
+
+        self._t = 0.0
+        self._command = (0.0, 0.0)
+        self._last_command = (0.0, 0.0)
+        self._events.clear()
+        self._in_contact = False
+        self._place(self._start)
+
+    def place(self, pose) -> None:
+        """Simulator only: put the robot at ``pose`` (ground truth and odometry), stopped."""
+        self._place(self._resolve_start(pose))
+
+    def true_pose(self) -> np.ndarray:
+        """Simulator only (None on a robot): the ground-truth pose [x, y, theta] in the world."""
+        return self._pose_true.copy()
+
+    # ----- the contract --------------------------------------------------------------------
+    def time(self) -> float:
+        return self._t
+
+    def odometry(self) -> Odometry:
+        self._check_open()
+        return Odometry(self._t, self._pose_odom.copy(), *self._encoder_twist)
+
+    def imu(self) -> Imu:
+        self._check_open()
+        rate_noise = self.noise.gyro_noise_density * math.sqrt(1.0 / SUBSTEP_S)
+        gyro = self._w_true + self._gyro_bias_radps + float(self._rng_imu.normal(0.0, rate_noise))
+        return Imu(self._t, wrap_angle(self._imu_yaw), gyro)
+
+    def scan(self) -> Scan:
+        self._check_open()
+        if self._scan is None:
+            self._scan = self._cast_scan(self._scan_pose, self._scan_stamp)
+        return self._scan
+
+    def _send_command(self, v_mps: float, w_radps: float) -> None:
+        self._command = (v_mps, w_radps)
+
+    def _advance(self, dt_s: float) -> None:
+        n_steps = max(1, round(dt_s / SUBSTEP_S))
+        h = dt_s / n_steps
+        t_start = self._t
+        noise = self.noise
+        v_cmd, w_cmd = self._command
+
+        # 1. encoders: the wheels track their setpoints
+        v_left_enc, v_right_enc = unicycle_to_wheels(v_cmd, w_cmd, self.spec.half_track_m)
+        # 2. the floor: true radius and slip
+        slip = self._rng_motion.normal(0.0, noise.wheel_slip * math.sqrt(SUBSTEP_S / h), size=(n_steps, 2))
+        v_left = v_left_enc * self._radius_scale[0] * (1.0 + slip[:, 0])
+        v_right = v_right_enc * self._radius_scale[1] * (1.0 + slip[:, 1])
+        v_true = 0.5 * (v_right + v_left)
+        w_true = (v_right - v_left) / (2.0 * self._half_track_true_m)
+
+        poses = integrate_poses(self._pose_true, v_true * h, w_true * h)
+        blocked_at = self._first_contact(poses, v_true, w_true, h)
+        if blocked_at is not None:
+            k, contact_pose = blocked_at
+            poses[k:] = contact_pose
+            w_true[k:] = 0.0
+            if not self._in_contact:
+                self._record_event("collision", pose=contact_pose.tolist(), command=[v_cmd, w_cmd])
+            self._in_contact = True
+        else:
+            self._in_contact = False
+
+        # 3. gyro and IMU yaw
+        gyro_sigma = noise.gyro_noise_density / math.sqrt(h)
+        gyro = w_true + self._gyro_bias_radps + self._rng_imu.normal(0.0, gyro_sigma, size=n_steps)
+        yaw_steps = gyro * h
+        # 4. odometry: encoder distance along the IMU heading
+        v_enc = 0.5 * (v_left_enc + v_right_enc)
+        odom = integrate_poses(self._pose_odom, np.full(n_steps, v_enc * h), yaw_steps)
+
+        self._t = t_start + dt_s
+        self._pose_true = poses[-1].copy()
+        self._pose_odom = odom[-1].copy()
+        self._imu_yaw += float(yaw_steps.sum())
+        self._w_true = float(w_true[-1])
+        self._encoder_twist = (v_enc, (v_right_enc - v_left_enc) / (2.0 * self.spec.half_track_m))
+
+        # the LiDAR: the latest revolution boundary in (t_start, t]
+        period = self.lidar.period_s
+        last_rev = math.floor(self._t / period + 1e-9)
+        if last_rev * period > t_start + 1e-12:
+            k = min(n_steps - 1, max(0, round((last_rev * period - t_start) / h) - 1))
+            self._scan_pose, self._scan_stamp, self._scan = poses[k].copy(), last_rev * period, None
+
+    # ----- internals -------------------------------------------------------------------------
+    def _resolve_start(self, start) -> np.ndarray:
+        if start is None:
+            return self.world.start_pose
+        if isinstance(start, str):
+            if start in self.world.goals:
+                goal = self.world.goals[start]
+                return np.array([*goal.position, goal.heading_rad or 0.0])
+            if start in self.world.bays:
+                return self.world.bays[start].pose
+            names = sorted(self.world.goals) + sorted(self.world.bays)
+            raise ConfigError(f"start {start!r} is no goal or bay of world {self.world.name!r}; allowed: {names}")
+        pose = pose_array("start", start)
+        pose[2] = wrap_angle(pose[2])
+        if footprint_collides(self.world, pose, self.spec):
+            raise ConfigError(f"start {pose.tolist()} puts the robot's footprint inside an obstacle of world {self.world.name!r}")
+        return pose
+
+    def _place(self, pose: np.ndarray) -> None:
+        self._pose_true = pose.copy()
+        self._pose_odom = pose.copy()
+        self._imu_yaw = float(pose[2])
+        self._w_true = 0.0
+        self._encoder_twist = (0.0, 0.0)
+        self._command = (0.0, 0.0)
+        self._scan_pose, self._scan_stamp, self._scan = pose.copy(), self._t, None
+
+    def _first_contact(self, poses, v_true, w_true, h):
+        """(k, pose) of the first internal step that would touch anything, or None.
+
+        Broad phase: no footprint point moves further than |v| h + R |w| h in a step (R the
+        footprint's bounding radius), so with more clearance than that, nothing is checked.
+        """
+        radius = self.spec.bounding_radius_m
+        travel = float(np.sum(np.abs(v_true) * h + radius * np.abs(w_true) * h))
+        if not self._in_contact and clearance_m(self.world, self._pose_true[:2]) > radius + travel:
+            return None
+        previous = self._pose_true
+        for k, pose in enumerate(poses):
+            if footprint_collides(self.world, pose, self.spec):
+                return k, self._bisect_contact(previous, v_true[k], w_true[k], h)
+            previous = pose
+        return None
+
+    def _bisect_contact(self, free_pose, v, w, h) -> np.ndarray:
+        """The last free pose along the arc from ``free_pose`` (free) to its end (touching)."""
+        free, touching = 0.0, 1.0
+        for _ in range(_BISECTION_STEPS):
+            mid = 0.5 * (free + touching)
+            if footprint_collides(self.world, integrate_pose(free_pose, v, w, mid * h), self.spec):
+                touching = mid
+            else:
+                free = mid
+        return integrate_pose(free_pose, v, w, free * h)
+
+    def _cast_scan(self, pose: np.ndarray, stamp_s: float) -> Scan:
+        lidar, noise = self.lidar, self.noise
+        origin = robot_to_world(np.asarray(self.spec.lidar_offset_m), pose)
+        true_m = cast_rays(origin, pose[2] + lidar.beam_angles_rad, self.world.segments, self.world.circle_array)
+        in_window = (true_m >= lidar.range_min_m) & (true_m <= lidar.range_max_m)
+        ranges = np.where(in_window, true_m, lidar.invalid_value)
+        if noise.lidar_range > 0.0:
+            sigma = noise.lidar_range * lidar.range_sigma_m(np.where(in_window, true_m, 0.0))
+            ranges = np.where(in_window, ranges + self._rng_lidar.normal(0.0, 1.0, ranges.size) * sigma, ranges)
+            ranges = np.where(ranges < lidar.range_min_m, lidar.invalid_value, ranges)
+        if noise.lidar_dropout > 0.0:
+            ranges = np.where(self._rng_lidar.random(ranges.size) < noise.lidar_dropout, lidar.invalid_value, ranges)
+        return Scan(
+            ranges,
+            lidar.angle_min_rad,
+            lidar.angle_increment_rad,
+            lidar.range_min_m,
+            lidar.range_max_m,
+            stamp_s,
+            self.spec.lidar_offset_m,
+        )

@@ -1,0 +1,264 @@
+"""Worlds: the shapes a simulated robot lives among, and their loader.
+
+A world is a small TOML file an instructor can edit (see ``data/worlds/``)::
+
+    name = "arena"
+    arena = [3.0, 2.0]                 # optional: walls around (0, 0)..(3, 2) [m]
+    start = {x = 0.5, y = 0.5, heading_deg = 0}
+
+    [[wall]]                           # any number of each table
+    from = [1.0, 0.0]
+    to = [1.0, 1.2]
+
+    [[box]]
+    center = [2.0, 1.0]
+    size = [0.2, 0.3]                  # length along heading, width [m]
+    heading_deg = 0                    # optional
+
+    [[circle]]
+    center = [0.8, 1.5]
+    radius = 0.05
+
+    [[goal]]
+    name = "A"
+    position = [2.5, 0.5]
+    heading_deg = 90                   # optional
+
+    [[bay]]
+    name = "P1"
+    center = [2.7, 1.6]
+    size = [0.30, 0.26]                # clear depth, width [m]
+    heading_deg = 90                   # the parked heading; the open side faces the other way
+    walls = true                       # optional: build the three-sided box
+
+Loading validates everything first and builds the World only at the end, so a bad file is
+an error naming the file, the key and the value, and nothing is half-loaded.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from ..data import data_path, list_data
+from ..errors import WorldFileError, unknown_name_error
+from .geometry import Bay, Box, Circle, Goal, Wall
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+__all__ = ["World", "load_world", "world_names"]
+
+
+@dataclass(frozen=True)
+class World:
+    """Walls, boxes, circles, goals and bays, with a start pose [x, y, theta]."""
+
+    name: str
+    start: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    walls: tuple[Wall, ...] = ()
+    boxes: tuple[Box, ...] = ()
+    circles: tuple[Circle, ...] = ()
+    goals: dict[str, Goal] = field(default_factory=dict)
+    bays: dict[str, Bay] = field(default_factory=dict)
+    description: str = ""
+    source: str = "<memory>"
+
+    @cached_property
+    def segments(self) -> np.ndarray:
+        """(S, 2, 2) every straight edge of the world: walls, box edges, bay walls."""
+        parts = [w.segments() for w in self.walls] + [b.segments() for b in self.boxes]
+        parts += [b.segments() for b in self.bays.values()]
+        parts = [p for p in parts if p.size]
+        return np.concatenate(parts) if parts else np.zeros((0, 2, 2))
+
+    @cached_property
+    def circle_array(self) -> np.ndarray:
+        """(C, 3) circles as rows [cx, cy, r]."""
+        if not self.circles:
+            return np.zeros((0, 3))
+        return np.array([[c.center[0], c.center[1], c.radius] for c in self.circles], dtype=float)
+
+    @cached_property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(xmin, ymin, xmax, ymax) of all geometry and the start [m]."""
+        points = [self.segments.reshape(-1, 2), np.array([self.start[:2]])]
+        if self.circles:
+            c = self.circle_array
+            points += [c[:, :2] - c[:, 2:], c[:, :2] + c[:, 2:]]
+        if self.goals:
+            points.append(np.array([g.position for g in self.goals.values()]))
+        allpoints = np.concatenate(points)
+        return (*map(float, allpoints.min(axis=0)), *map(float, allpoints.max(axis=0)))
+
+    @property
+    def start_pose(self) -> np.ndarray:
+        return np.array(self.start, dtype=float)
+
+
+def world_names() -> list[str]:
+    """Names of the worlds shipped in data/worlds/."""
+    return [p.stem for p in list_data("worlds", "*.toml")]
+
+
+def load_world(name_or_path: str | Path) -> World:
+    """Load a world by shipped name ("parking") or by path to a .toml file."""
+    text_path = Path(name_or_path)
+    if text_path.suffix == ".toml" or text_path.is_file():
+        path = text_path
+    else:
+        names = world_names()
+        if str(name_or_path) not in names:
+            raise unknown_name_error("world", str(name_or_path), names)
+        path = data_path("worlds", f"{name_or_path}.toml")
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise WorldFileError(f"{path}: no such world file") from None
+    except tomllib.TOMLDecodeError as error:
+        raise WorldFileError(f"{path}: not valid TOML: {error}") from None
+    return _WorldParser(path).parse(raw)
+
+
+class _WorldParser:
+    """Turns the parsed TOML into a World, checking every key and value on the way."""
+
+    TOP_KEYS = {"name", "description", "arena", "start", "wall", "box", "circle", "goal", "bay"}
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def fail(self, key: str, problem: str, value: object) -> WorldFileError:
+        return WorldFileError(f"{self.path}: {key}: {problem}, got {value!r}")
+
+    # ----- field readers -----
+    def table(self, key: str, value: object, required: set[str], optional: set[str]) -> dict:
+        if not isinstance(value, dict):
+            raise self.fail(key, "must be a table", value)
+        for name in value:
+            if name not in required | optional:
+                allowed = ", ".join(sorted(required | optional))
+                raise self.fail(f"{key}.{name}", f"unknown key (allowed: {allowed})", value[name])
+        for name in sorted(required):
+            if name not in value:
+                raise self.fail(key, f"missing required key {name!r}", value)
+        return value
+
+    def number(self, key: str, value: object, positive: bool = False) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.fail(key, "must be a number", value)
+        if not math.isfinite(value):
+            raise self.fail(key, "must be finite", value)
+        if positive and value <= 0:
+            raise self.fail(key, "must be > 0", value)
+        return float(value)
+
+    def pair(self, key: str, value: object, positive: bool = False) -> tuple[float, float]:
+        if not isinstance(value, list) or len(value) != 2:
+            raise self.fail(key, "must be a list of 2 numbers", value)
+        return (self.number(f"{key}[0]", value[0], positive), self.number(f"{key}[1]", value[1], positive))
+
+    def heading(self, key: str, table: dict) -> float:
+        return math.radians(self.number(f"{key}.heading_deg", table.get("heading_deg", 0.0)))
+
+    def name(self, key: str, value: object) -> str:
+        if not isinstance(value, str) or not value.strip():
+            raise self.fail(key, "must be a non-empty string", value)
+        return value
+
+    def entries(self, raw: dict, key: str) -> list:
+        value = raw.get(key, [])
+        if not isinstance(value, list):
+            raise self.fail(key, f"must be an array of tables ([[{key}]])", value)
+        return value
+
+    # ----- the whole file -----
+    def parse(self, raw: dict) -> World:
+        for key in raw:
+            if key not in self.TOP_KEYS:
+                raise unknown_world_key(self.path, key, self.TOP_KEYS)
+        name = self.name("name", raw.get("name", self.path.stem))
+        description = raw.get("description", "")
+        if not isinstance(description, str):
+            raise self.fail("description", "must be a string", description)
+
+        walls = []
+        if "arena" in raw:
+            width, height = self.pair("arena", raw["arena"], positive=True)
+            corners = [(0.0, 0.0), (width, 0.0), (width, height), (0.0, height)]
+            walls += [Wall(corners[i], corners[(i + 1) % 4]) for i in range(4)]
+        for i, entry in enumerate(self.entries(raw, "wall")):
+            key = f"wall[{i}]"
+            t = self.table(key, entry, {"from", "to"}, set())
+            start, end = self.pair(f"{key}.from", t["from"]), self.pair(f"{key}.to", t["to"])
+            if math.dist(start, end) < 1e-6:
+                raise self.fail(key, "has zero length (from == to)", entry)
+            walls.append(Wall(start, end))
+
+        boxes = []
+        for i, entry in enumerate(self.entries(raw, "box")):
+            key = f"box[{i}]"
+            t = self.table(key, entry, {"center", "size"}, {"heading_deg"})
+            boxes.append(Box(self.pair(f"{key}.center", t["center"]), self.pair(f"{key}.size", t["size"], positive=True), self.heading(key, t)))
+
+        circles = []
+        for i, entry in enumerate(self.entries(raw, "circle")):
+            key = f"circle[{i}]"
+            t = self.table(key, entry, {"center", "radius"}, set())
+            circles.append(Circle(self.pair(f"{key}.center", t["center"]), self.number(f"{key}.radius", t["radius"], positive=True)))
+
+        goals: dict[str, Goal] = {}
+        for i, entry in enumerate(self.entries(raw, "goal")):
+            key = f"goal[{i}]"
+            t = self.table(key, entry, {"name", "position"}, {"heading_deg"})
+            goal_name = self.name(f"{key}.name", t["name"])
+            if goal_name in goals:
+                raise self.fail(f"{key}.name", "is used by an earlier goal", goal_name)
+            heading = self.heading(key, t) if "heading_deg" in t else None
+            goals[goal_name] = Goal(goal_name, self.pair(f"{key}.position", t["position"]), heading)
+
+        bays: dict[str, Bay] = {}
+        for i, entry in enumerate(self.entries(raw, "bay")):
+            key = f"bay[{i}]"
+            t = self.table(key, entry, {"name", "center", "size"}, {"heading_deg", "walls"})
+            bay_name = self.name(f"{key}.name", t["name"])
+            if bay_name in bays:
+                raise self.fail(f"{key}.name", "is used by an earlier bay", bay_name)
+            walls_flag = t.get("walls", True)
+            if not isinstance(walls_flag, bool):
+                raise self.fail(f"{key}.walls", "must be true or false", walls_flag)
+            bays[bay_name] = Bay(
+                bay_name,
+                self.pair(f"{key}.center", t["center"]),
+                self.pair(f"{key}.size", t["size"], positive=True),
+                self.heading(key, t),
+                walls_flag,
+            )
+
+        start = (0.0, 0.0, 0.0)
+        if "start" in raw:
+            t = self.table("start", raw["start"], {"x", "y"}, {"heading_deg"})
+            start = (self.number("start.x", t["x"]), self.number("start.y", t["y"]), self.heading("start", t))
+
+        world = World(name, start, tuple(walls), tuple(boxes), tuple(circles), goals, bays, description, str(self.path))
+        self.check_start_is_free(world, raw.get("start"))
+        return world
+
+    def check_start_is_free(self, world: World, start_value: object) -> None:
+        from ..spec import BURGER
+        from .collision import footprint_collides
+
+        if footprint_collides(world, world.start_pose, BURGER):
+            raise self.fail("start", "puts the robot's footprint inside an obstacle", start_value)
+
+
+def unknown_world_key(path: Path, key: str, allowed: set[str]) -> WorldFileError:
+    message = str(unknown_name_error("key", key, allowed))
+    return WorldFileError(f"{path}: {message}")

@@ -1,0 +1,156 @@
+"""TurtleBot3 Burger and LDS-01 numbers, and the velocity limits every command passes through.
+
+Sources: the ROBOTIS e-Manual specification page, the turtlebot3 description and bringup
+parameters, and the lab report this course grew from (which derated the robot to
+0.16 m/s and 2.5 rad/s "to avoid uncertainties").
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._validate import finite_float, positive_float
+from .errors import ConfigError
+
+__all__ = ["Limits", "RobotSpec", "LidarSpec", "BURGER", "LDS01", "LAB_LIMITS", "SPEC_LIMITS"]
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Velocity limits of a differential-drive robot.
+
+    ``clamp`` first limits the body velocities the way the report does,
+    ``|v| <= max_linear_mps`` and ``|w| <= max_angular_radps``, then scales (v, w) down
+    together until neither wheel is faster than ``max_wheel_mps``. Scaling both keeps the
+    curvature w / v, so a clamped command still drives the intended arc, only slower.
+
+    ``max_wheel_mps`` defaults to the larger of the two body limits expressed at the wheel,
+    ``max(max_linear_mps, max_angular_radps * half_track_m)``.
+    """
+
+    max_linear_mps: float = 0.16
+    max_angular_radps: float = 2.5
+    half_track_m: float = 0.080
+    max_wheel_mps: float | None = None
+
+    def __post_init__(self):
+        positive_float("max_linear_mps", self.max_linear_mps)
+        positive_float("max_angular_radps", self.max_angular_radps)
+        positive_float("half_track_m", self.half_track_m)
+        if self.max_wheel_mps is None:
+            derived = max(self.max_linear_mps, self.max_angular_radps * self.half_track_m)
+            object.__setattr__(self, "max_wheel_mps", derived)
+        positive_float("max_wheel_mps", self.max_wheel_mps)
+
+    def clamp(self, v_mps: float, w_radps: float) -> tuple[float, float]:
+        """(v, w) limited to this envelope; inputs must already be finite."""
+        v = min(max(v_mps, -self.max_linear_mps), self.max_linear_mps)
+        w = min(max(w_radps, -self.max_angular_radps), self.max_angular_radps)
+        # wheel surface speeds: r*phi_r = v + L*w, r*phi_l = v - L*w
+        fastest_wheel = abs(v) + self.half_track_m * abs(w)
+        if fastest_wheel > self.max_wheel_mps:
+            scale = self.max_wheel_mps / fastest_wheel
+            v, w = v * scale, w * scale
+        return v, w
+
+    def allows(self, v_mps: float, w_radps: float, tol: float = 1e-9) -> bool:
+        """True when (v, w) lies inside the envelope (up to ``tol``)."""
+        return (
+            abs(v_mps) <= self.max_linear_mps + tol
+            and abs(w_radps) <= self.max_angular_radps + tol
+            and abs(v_mps) + self.half_track_m * abs(w_radps) <= self.max_wheel_mps + tol
+        )
+
+
+@dataclass(frozen=True)
+class LidarSpec:
+    """A 2D LiDAR: beam geometry, range window and the accuracy band of its datasheet.
+
+    Beam i points at ``angle_min_rad + i * angle_increment_rad`` in the sensor frame,
+    counter-clockwise from forward. The simulator draws range noise with a standard
+    deviation of half the datasheet's accuracy band (the band read as +-2 sigma).
+    """
+
+    name: str = "LDS-01"
+    n_beams: int = 360
+    angle_min_rad: float = 0.0
+    angle_increment_rad: float = 2.0 * math.pi / 360
+    range_min_m: float = 0.12
+    range_max_m: float = 3.5
+    rate_hz: float = 5.0
+    invalid_value: float = 0.0
+    accuracy_near_m: float = 0.015
+    accuracy_far_fraction: float = 0.05
+    near_far_split_m: float = 0.5
+
+    def __post_init__(self):
+        if not (isinstance(self.n_beams, int) and self.n_beams > 0):
+            raise ConfigError(f"n_beams must be a positive integer, got {self.n_beams!r}")
+        finite_float("angle_min_rad", self.angle_min_rad)
+        positive_float("angle_increment_rad", self.angle_increment_rad)
+        positive_float("range_min_m", self.range_min_m)
+        positive_float("rate_hz", self.rate_hz)
+        if not positive_float("range_max_m", self.range_max_m) > self.range_min_m:
+            raise ConfigError(f"range_max_m must exceed range_min_m, got {self.range_max_m!r}")
+
+    @property
+    def beam_angles_rad(self) -> np.ndarray:
+        """(n_beams,) beam angles in the sensor frame [rad]."""
+        return self.angle_min_rad + self.angle_increment_rad * np.arange(self.n_beams)
+
+    @property
+    def period_s(self) -> float:
+        """Time of one revolution [s]."""
+        return 1.0 / self.rate_hz
+
+    def range_sigma_m(self, range_m: np.ndarray) -> np.ndarray:
+        """Standard deviation of the range noise at each true range [m]."""
+        range_m = np.asarray(range_m, dtype=float)
+        band = np.where(range_m < self.near_far_split_m, self.accuracy_near_m, self.accuracy_far_fraction * range_m)
+        return 0.5 * band
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """Geometry of a differential-drive robot, in its base frame (x forward, y left) [m]."""
+
+    name: str = "TurtleBot3 Burger"
+    wheel_radius_m: float = 0.033
+    half_track_m: float = 0.080  # wheel separation 0.160 m; the report's L = 79 mm
+    radius_m: float = 0.105
+    # footprint polygon, counter-clockwise; the ROBOTIS navigation footprint of the Burger
+    footprint_m: tuple[tuple[float, float], ...] = (
+        (-0.105, -0.105),
+        (0.041, -0.105),
+        (0.041, 0.105),
+        (-0.105, 0.105),
+    )
+    lidar_offset_m: tuple[float, float] = (-0.032, 0.0)  # base_scan in base_link, behind the axle
+    encoder_ticks_per_rev: int = 4096
+    spec_limits: Limits = field(default_factory=lambda: Limits(0.22, 2.84, 0.080))
+
+    @property
+    def footprint(self) -> np.ndarray:
+        """(k, 2) footprint polygon in the robot frame [m]."""
+        return np.array(self.footprint_m, dtype=float)
+
+    @property
+    def bounding_radius_m(self) -> float:
+        """Radius of the smallest origin-centred circle holding the footprint [m]."""
+        return float(np.max(np.hypot(*self.footprint.T)))
+
+
+BURGER = RobotSpec()
+"""The TurtleBot3 Burger."""
+
+LDS01 = LidarSpec()
+"""The LDS-01 LiDAR of the Burger (until about 2022)."""
+
+SPEC_LIMITS = BURGER.spec_limits
+"""The Burger's spec-sheet limits: 0.22 m/s, 2.84 rad/s."""
+
+LAB_LIMITS = Limits(0.16, 2.5, BURGER.half_track_m)
+"""The report's derated lab limits, the default for every robot: 0.16 m/s, 2.5 rad/s."""
