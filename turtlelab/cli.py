@@ -1,0 +1,56 @@
+"""The ``turtlelab`` command: watch a lab scenario without a browser.
+
+    turtlelab demo square --out square.png      run a scenario in the simulator, write a figure
+    turtlelab worlds                            list the shipped worlds
+
+Each subcommand is a function registered in ``COMMANDS``; ``main(argv)`` returns an exit code.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+
+__all__ = ["main", "COMMANDS"]
+
+# name -> (help, add_arguments(parser), handler(args) -> exit code)
+COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {}
+
+
+def command(name: str, help: str, add_arguments: Callable[[argparse.ArgumentParser], None] = lambda p: None):
+    """Register ``handler(args) -> int`` as the subcommand ``name``."""
+
+    def register(handler):
+        COMMANDS[name] = (help, add_arguments, handler)
+        return handler
+
+    return register
+
+
+@command("worlds", "list the shipped worlds")
+def _worlds(args: argparse.Namespace) -> int:
+    from .sim import load_world, world_names
+
+    for name in world_names():
+        print(f"{name:12s} {load_world(name).description}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="turtlelab", description="TurtleBot3 course lab tools")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name, (help_text, add_arguments, handler) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text)
+        add_arguments(p)
+        p.set_defaults(handler=handler)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(sys.argv[1:] if argv is None else argv)
+    return args.handler(args)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

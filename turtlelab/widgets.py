@@ -1,0 +1,108 @@
+"""Slider panels that re-run a closed loop and redraw it on every change.
+
+One mechanism for every lab::
+
+    panel = TuningPanel(
+        simulate=lambda k_x, k_theta: run_move_to(Gains(k_x, k_theta)),   # -> any result
+        draw=lambda trace, figure: plot_trace(trace, figure.add_subplot()),
+        sliders={"k_x": slider(0.8, 0.0, 3.0), "k_theta": slider(2.5, 0.0, 8.0)},
+    )
+    panel            # shows the sliders above the figure in Jupyter
+
+Changing a slider calls ``simulate(**values)`` then ``draw(result, figure)``. It works
+headless too: ``panel.sliders["k_x"].value = 1.5`` re-runs at once and ``panel.result``
+holds the new result, which is how the tests drive it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from matplotlib.figure import Figure
+
+from .errors import ConfigError
+
+__all__ = ["TuningPanel", "slider"]
+
+
+def _ipywidgets():
+    import ipywidgets
+
+    return ipywidgets
+
+
+def slider(value: float, min: float, max: float, step: float | None = None, description: str = ""):
+    """A float slider that reports only when released (each change re-runs a simulation)."""
+    if not min <= value <= max:
+        raise ConfigError(f"slider value must lie in [{min}, {max}], got {value!r}")
+    step = step if step is not None else (max - min) / 100.0
+    return _ipywidgets().FloatSlider(
+        value=value,
+        min=min,
+        max=max,
+        step=step,
+        description=description,
+        continuous_update=False,
+        readout_format=".3g",
+        style={"description_width": "initial"},
+    )
+
+
+class TuningPanel:
+    """Sliders, a figure and a result kept in step: every slider change re-simulates and redraws."""
+
+    def __init__(
+        self,
+        simulate: Callable[..., Any],
+        draw: Callable[[Any, Figure], None],
+        sliders: dict[str, Any],
+        *,
+        figsize: tuple[float, float] = (9.0, 4.5),
+    ):
+        if not sliders:
+            raise ConfigError("sliders must name at least one slider, got an empty dict")
+        widgets = _ipywidgets()
+        self.simulate = simulate
+        self.draw = draw
+        self.sliders = dict(sliders)
+        for name, widget in self.sliders.items():
+            if not widget.description:
+                widget.description = name
+            widget.observe(self._on_change, names="value")
+        self.figure = Figure(figsize=figsize, layout="constrained")
+        self.output = widgets.Output()
+        self.result: Any = None
+        self.runs = 0
+        self.update()
+
+    def values(self) -> dict[str, Any]:
+        """The sliders' current values by name."""
+        return {name: widget.value for name, widget in self.sliders.items()}
+
+    def update(self) -> None:
+        """Re-run the simulation with the current values and redraw the figure."""
+        self.result = self.simulate(**self.values())
+        self.runs += 1
+        self.figure.clear()
+        self.draw(self.result, self.figure)
+        self._show()
+
+    def _show(self) -> None:
+        from IPython.display import clear_output, display
+
+        with self.output:
+            clear_output(wait=True)
+            display(self.figure)
+
+    def _on_change(self, change) -> None:
+        self.update()
+
+    @property
+    def widget(self):
+        """The whole panel as one ipywidgets box: sliders above the figure."""
+        widgets = _ipywidgets()
+        return widgets.VBox([widgets.HBox(list(self.sliders.values())), self.output])
+
+    def _repr_mimebundle_(self, **kwargs):
+        return self.widget._repr_mimebundle_(**kwargs)
