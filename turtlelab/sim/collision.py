@@ -15,7 +15,7 @@ import numpy as np
 from ..frames import world_to_robot
 from ..spec import RobotSpec
 
-__all__ = ["footprint_collides", "footprint_rectangle", "clearance_m"]
+__all__ = ["footprint_collides", "footprint_rectangle", "clearance_m", "footprint_clearance_m"]
 
 
 def footprint_rectangle(spec: RobotSpec) -> tuple[float, float, float, float]:
@@ -61,3 +61,44 @@ def clearance_m(world, point_W) -> float:
         c = world.circle_array
         best = min(best, float(np.min(np.abs(np.hypot(*(c[:, :2] - point).T) - c[:, 2]))))
     return best
+
+
+def _point_segment_distance(points, a, b) -> np.ndarray:
+    """(P, S) distance from each point (P, 2) to each segment a (S, 2) -> b (S, 2)."""
+    e = b - a  # (S, 2)
+    d = points[:, None, :] - a[None, :, :]  # (P, S, 2)
+    length2 = np.maximum(np.einsum("ij,ij->i", e, e), 1e-300)
+    # s* = clip((p - a).e / |e|^2, 0, 1): the nearest point of the segment is a + s* e
+    s = np.clip(np.einsum("psk,sk->ps", d, e) / length2, 0.0, 1.0)
+    return np.hypot(*np.moveaxis(d - s[..., None] * e, -1, 0))
+
+
+def _point_rectangle_distance(points, x_min, y_min, x_max, y_max) -> np.ndarray:
+    """(n,) distance from each point (n, 2) to the axis-aligned rectangle (0 inside)."""
+    # per axis, the excess beyond the nearer edge:  max(x_min - x, 0, x - x_max)
+    dx = np.maximum(np.maximum(x_min - points[:, 0], points[:, 0] - x_max), 0.0)
+    dy = np.maximum(np.maximum(y_min - points[:, 1], points[:, 1] - y_max), 0.0)
+    return np.hypot(dx, dy)
+
+
+def footprint_clearance_m(world, pose_WR, spec: RobotSpec) -> float:
+    """Gap [m] between the footprint at ``pose_WR`` and the nearest shape of ``world``; 0 if touching.
+
+    Two convex shapes that do not touch are closest at a vertex of one of them, so for a
+    segment the gap is  min(endpoint -> rectangle, rectangle corner -> segment); for a
+    circle it is  (centre -> rectangle) - radius.  inf for an empty world.
+    """
+    if footprint_collides(world, pose_WR, spec):
+        return 0.0
+    x_min, y_min, x_max, y_max = rect = footprint_rectangle(spec)
+    best = np.inf
+    if len(world.segments):
+        a = world_to_robot(world.segments[:, 0], pose_WR)
+        b = world_to_robot(world.segments[:, 1], pose_WR)
+        corners = np.array([[x_min, y_min], [x_max, y_min], [x_max, y_max], [x_min, y_max]])
+        ends = np.concatenate([a, b])
+        best = min(best, float(_point_rectangle_distance(ends, *rect).min()), float(_point_segment_distance(corners, a, b).min()))
+    if len(world.circle_array):
+        centers = world_to_robot(world.circle_array[:, :2], pose_WR)
+        best = min(best, float(np.min(_point_rectangle_distance(centers, *rect) - world.circle_array[:, 2])))
+    return max(best, 0.0)

@@ -1,0 +1,162 @@
+"""Shortest safe paths on a grid built from LiDAR points: a clearance map and A*.
+
+A differential-drive robot can turn on the spot, so a path of straight segments joined by
+turns in place is always drivable within any velocity limits. While it turns in place its
+footprint sweeps the circle of its bounding radius R, so a path whose every point keeps a
+clearance  c >= R + margin  from every obstacle point is safe for the whole footprint,
+both while driving straight and while turning at a corner.
+
+1. Occupancy: every obstacle point marks its cell.
+2. Clearance: the Euclidean distance transform gives each cell's distance to the nearest
+   occupied cell (``scipy.ndimage.distance_transform_edt``).
+3. A* over the 8-connected free cells (clearance >= required), with step cost
+       length * (1 + k / clearance)
+   so that among short paths it prefers the ones that keep away from obstacles.
+4. The cell path is shortened by dropping every vertex whose neighbours see each other
+   through free cells (line of sight sampled at a quarter cell).
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import point_array, positive_float
+from .errors import ConfigError
+
+__all__ = ["ClearanceGrid", "plan_path", "NoPathError"]
+
+
+class NoPathError(ConfigError):
+    """No path keeps the required clearance between the start and the goal."""
+
+
+@dataclass(frozen=True)
+class ClearanceGrid:
+    """Distance [m] from each cell centre to the nearest obstacle point.
+
+    origin_m: (x, y) of the centre of cell (0, 0); cell_m: cell size; clearance_m: (ny, nx).
+    """
+
+    origin_m: np.ndarray
+    cell_m: float
+    clearance_m: np.ndarray
+
+    @classmethod
+    def from_points(cls, points, bounds_m, cell_m: float = 0.025) -> ClearanceGrid:
+        """A grid over ``bounds_m`` = (xmin, ymin, xmax, ymax) with obstacles at ``points`` (n, 2)."""
+        from scipy.ndimage import distance_transform_edt
+
+        cell_m = positive_float("cell_m", cell_m)
+        xmin, ymin, xmax, ymax = (float(b) for b in bounds_m)
+        if not (xmax > xmin and ymax > ymin):
+            raise ConfigError(f"bounds_m must be (xmin, ymin, xmax, ymax) with max > min, got {bounds_m!r}")
+        nx, ny = int(math.ceil((xmax - xmin) / cell_m)) + 1, int(math.ceil((ymax - ymin) / cell_m)) + 1
+        free = np.ones((ny, nx), dtype=bool)
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        ij = np.round((points - (xmin, ymin)) / cell_m).astype(int)
+        keep = (ij[:, 0] >= 0) & (ij[:, 0] < nx) & (ij[:, 1] >= 0) & (ij[:, 1] < ny)
+        free[ij[keep, 1], ij[keep, 0]] = False
+        # cells beyond the bounds count as obstacles: pad with a ring of occupied cells
+        padded = np.pad(free, 1, constant_values=False)
+        clearance = distance_transform_edt(padded)[1:-1, 1:-1] * cell_m
+        return cls(np.array([xmin, ymin]), cell_m, clearance)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.clearance_m.shape
+
+    def cell_of(self, point_W) -> tuple[int, int]:
+        """(row, column) of the cell holding ``point_W``, clipped to the grid."""
+        i, j = np.round((np.asarray(point_W, dtype=float) - self.origin_m) / self.cell_m).astype(int)
+        ny, nx = self.shape
+        return int(np.clip(j, 0, ny - 1)), int(np.clip(i, 0, nx - 1))
+
+    def center_of(self, cell) -> np.ndarray:
+        return self.origin_m + self.cell_m * np.array([cell[1], cell[0]], dtype=float)
+
+    def clearance_at(self, points_W) -> np.ndarray:
+        """Clearance [m] of the cells holding each point (n, 2)."""
+        p = np.asarray(points_W, dtype=float).reshape(-1, 2)
+        ij = np.round((p - self.origin_m) / self.cell_m).astype(int)
+        ny, nx = self.shape
+        return self.clearance_m[np.clip(ij[:, 1], 0, ny - 1), np.clip(ij[:, 0], 0, nx - 1)]
+
+    def segment_clear(self, a_W, b_W, required_m: float) -> bool:
+        """True when every point of the segment a -> b keeps ``required_m`` of clearance."""
+        a, b = np.asarray(a_W, dtype=float), np.asarray(b_W, dtype=float)
+        n = max(2, int(math.ceil(np.hypot(*(b - a)) / (0.25 * self.cell_m))) + 1)
+        samples = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
+        return bool(np.all(self.clearance_at(samples) >= required_m))
+
+
+_NEIGHBOURS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
+
+
+def plan_path(grid: ClearanceGrid, start_W, goal_W, required_m: float, *, keep_away: float = 0.05) -> np.ndarray:
+    """(k, 2) vertices of a short path from ``start_W`` to ``goal_W`` keeping ``required_m`` clearance.
+
+    The first vertex is the start, the last the goal; consecutive vertices see each other
+    through cells of clearance >= ``required_m``. ``keep_away`` [m] weighs clearance
+    against length (the k of the step cost). Raises NoPathError when the start or goal
+    lack the clearance, or no path exists.
+    """
+    start, goal = point_array("start_W", start_W), point_array("goal_W", goal_W)
+    required_m = positive_float("required_m", required_m)
+    clearance = grid.clearance_m
+    s, g = grid.cell_of(start), grid.cell_of(goal)
+    for name, cell, point in (("start", s, start), ("goal", g, goal)):
+        if clearance[cell] < required_m:
+            raise NoPathError(
+                f"the {name} {point.round(3).tolist()} has {clearance[cell]:.3f} m of clearance, less than the required {required_m:.3f} m"
+            )
+    ny, nx = clearance.shape
+    cell = grid.cell_m
+    # h = straight-line distance: admissible, since every step costs at least its length
+    g_cost = {s: 0.0}
+    parent = {s: s}
+    heap = [(cell * math.dist(s, g), s)]
+    done = set()
+    while heap:
+        _, current = heapq.heappop(heap)
+        if current == g:
+            break
+        if current in done:
+            continue
+        done.add(current)
+        r, c = current
+        for dr, dc in _NEIGHBOURS:
+            nb = (r + dr, c + dc)
+            if not (0 <= nb[0] < ny and 0 <= nb[1] < nx) or nb in done:
+                continue
+            free_m = clearance[nb]
+            if free_m < required_m:
+                continue
+            step = cell * math.hypot(dr, dc) * (1.0 + keep_away / free_m)
+            cost = g_cost[current] + step
+            if cost < g_cost.get(nb, math.inf):
+                g_cost[nb] = cost
+                parent[nb] = current
+                heapq.heappush(heap, (cost + cell * math.dist(nb, g), nb))
+    if g not in parent:
+        raise NoPathError(f"no path from {start.round(3).tolist()} to {goal.round(3).tolist()} keeps {required_m:.3f} m of clearance")
+    cells = [g]
+    while cells[-1] != s:
+        cells.append(parent[cells[-1]])
+    points = [start] + [grid.center_of(c) for c in reversed(cells[1:-1])] + [goal]
+    return _shortcut(grid, np.array(points), required_m)
+
+
+def _shortcut(grid: ClearanceGrid, points: np.ndarray, required_m: float) -> np.ndarray:
+    """Greedy line-of-sight simplification: from each kept vertex jump to the farthest visible one."""
+    kept = [0]
+    while kept[-1] < len(points) - 1:
+        i = kept[-1]
+        j = len(points) - 1
+        while j > i + 1 and not grid.segment_clear(points[i], points[j], required_m):
+            j -= 1
+        kept.append(j)
+    return points[kept]
