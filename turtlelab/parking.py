@@ -167,7 +167,7 @@ class BayParker:
         spec: RobotSpec = BURGER,
         lidar: LidarSpec = LDS01,
         limits: Limits = LAB_LIMITS,
-        predock_gap_m: float = 0.15,
+        predock_gap_m: float = 0.20,
         margin_m: float = 0.03,
         cruise_mps: float = 0.14,
         dock_mps: float = 0.06,
@@ -176,6 +176,8 @@ class BayParker:
         window_rad: float = 0.15,
         cell_m: float = 0.025,
         fix_range_m: float = 1.2,
+        map_range_m: float = 1.2,
+        give_up_s: float = 10.0,
     ):
         self.bay_guess = np.array(bay_guess_W, dtype=float).reshape(3)
         self.size = check_size(bay_size_m)
@@ -189,6 +191,10 @@ class BayParker:
         self.window_rad = positive_float("window_rad", window_rad)
         self.cell_m = positive_float("cell_m", cell_m)
         self.fix_range_m = positive_float("fix_range_m", fix_range_m)
+        self.map_range_m = positive_float("map_range_m", map_range_m)
+        self.give_up_s = positive_float("give_up_s", give_up_s)
+        self._blocked_since: float | None = None
+        self.plan_error = ""  # why the last plan failed, if it did
 
         self.bay = self.bay_guess.copy()  # current estimate of the bay pose (odometry frame)
         self.fixes: list[tuple[float, np.ndarray]] = []  # (t_s, bay pose) from each scan fix
@@ -234,10 +240,12 @@ class BayParker:
         self._last_stamp = scan.stamp_s
         pose = self._pose_at(scan.stamp_s)
         points = scan.points_world(pose)
-        if abs(obs.odometry.w_radps) < 0.5:
-            merged = np.concatenate([self._points, points])
+        near = np.hypot(*(points - pose[:2]).T) < self.map_range_m
+        if abs(obs.odometry.w_radps) < 0.5 and near.any():
+            merged = np.concatenate([self._points, points[near]])
             # one point per 2 cm cell keeps the map small
-            _, keep = np.unique(np.round(merged / 0.02).astype(int), axis=0, return_index=True)
+            cells = np.round(merged / 0.02).astype(np.int64)
+            _, keep = np.unique(cells[:, 0] * 1_000_003 + cells[:, 1], return_index=True)
             self._points = merged[np.sort(keep)]
         distance = float(np.hypot(*(self.bay[:2] - pose[:2])))
         if distance < self.fix_range_m:
@@ -251,6 +259,7 @@ class BayParker:
                 window_m=self.window_m if first else 0.05,
                 window_rad=self.window_rad if first else 0.05,
                 gate_m=gate,
+                coarse=first,
             )
             if fix is not None and self._plausible(fix.pose):
                 # blend the new fix in: nearer fixes are sharper, so they weigh more
@@ -268,22 +277,24 @@ class BayParker:
         return bool(np.hypot(d[0], d[1]) <= self.window_m + 0.02 and abs(d[2]) <= self.window_rad + 0.02)
 
     # ----- planning ----------------------------------------------------------------------------
-    def _plan(self, pose) -> None:
+    def _plan(self, pose) -> bool:
+        """Plan from ``pose`` to the pre-dock pose on the map so far; False (and no path) if none."""
         goal = self.predock_pose()
-        lo = np.minimum(self._points.min(axis=0), pose[:2]) - 0.2
-        hi = np.maximum(self._points.max(axis=0), pose[:2]) + 0.2
-        grid = ClearanceGrid.from_points(self._points, (*lo, *hi), self.cell_m)
-        # the robot's own cell may sit a little inside the required clearance after a stop;
-        # plan from its position with what it has, never asking for more than that
-        required = min(self.required_clearance_m, float(grid.clearance_at(pose[:2])[0]) - 1e-6)
-        try:
-            self.path = plan_path(grid, pose[:2], goal[:2], max(required, self.cell_m))
-        except NoPathError:
-            if self.path is None:  # nothing to follow yet: wait here for the next scan
-                self.path = np.array([pose[:2], pose[:2]])
-            return
-        self._vertex = 1
         self._planned_for = goal
+        self._vertex = 1
+        corners = np.array([pose[:2], goal[:2]])
+        lo = np.min(np.concatenate([self._points, corners]), axis=0) - 0.3
+        hi = np.max(np.concatenate([self._points, corners]), axis=0) + 0.3
+        grid = ClearanceGrid.from_points(self._points, (*lo, *hi), self.cell_m)
+        # after a stop close to something the robot's own cell may lack the full clearance:
+        # plan with what it has there, but never less than its turning circle plus 5 mm
+        floor = self.spec.bounding_radius_m + 0.005
+        required = max(floor, min(self.required_clearance_m, float(grid.clearance_at(pose[:2])[0]) - 1e-6))
+        try:
+            self.path = plan_path(grid, pose[:2], goal[:2], required)
+        except NoPathError as error:
+            self.path, self.plan_error = None, str(error)
+        return self.path is not None
 
     # ----- control -----------------------------------------------------------------------------
     def _enter(self, phase: str, t_s: float) -> None:
@@ -303,21 +314,27 @@ class BayParker:
             if elapsed < 2.0 * self.lidar.period_s + 1e-9:
                 return 0.0, 0.0
             obs.keep_scan("look")
-            self._plan(pose)
             self._enter("drive", obs.t_s)
+            if not self._plan(pose):
+                self._blocked_since = obs.t_s
             phase = "drive"
 
         if phase == "drive":
             goal = self.predock_pose()
-            if fresh and self._planned_for is not None and (
-                np.hypot(*(goal[:2] - self._planned_for[:2])) > 0.03 or elapsed > 2.0 and self._vertex < len(self.path) - 1
-            ):
-                self._plan(pose)
-                self._phase_t = obs.t_s  # replan at most every 2 s
+            # replan on each new scan when the path is missing, every 2 s, or when the goal moved
+            if fresh and (self.path is None or elapsed > 2.0 or np.hypot(*(goal[:2] - self._planned_for[:2])) > 0.03):
+                self._phase_t = obs.t_s
+                if not self._plan(pose):
+                    self._blocked_since = obs.t_s if self._blocked_since is None else self._blocked_since
+                else:
+                    self._blocked_since = None
+            if self.path is None:  # no safe path on the map so far: wait for the next scan
+                if self._blocked_since is not None and obs.t_s - self._blocked_since > self.give_up_s:
+                    obs.note("no path", waited_s=self.give_up_s, reason=self.plan_error)
+                    return None
+                return 0.0, 0.0
             target = self.path[self._vertex]
             last = self._vertex == len(self.path) - 1
-            if last:
-                target = goal[:2]
             d = target - pose[:2]
             distance = float(np.hypot(*d))
             if distance < (0.01 if last else 0.03):

@@ -142,8 +142,8 @@ class SearchBox:
     th.x and th.y). x is measured from the wheel axle (base_link), not from the LiDAR.
     """
 
-    th_x_m: float = 0.35
-    th_y_m: float = 0.14
+    th_x_m: float = 0.30
+    th_y_m: float = 0.20
 
     def __post_init__(self):
         positive_float("th_x_m", self.th_x_m)

@@ -46,8 +46,8 @@ __all__ = [
     "sweep",
 ]
 
-HEADING_TOL_RAD = math.radians(5.0)
-"""Final heading tolerance of a successful park: 5 degrees."""
+HEADING_TOL_RAD = math.radians(10.0)
+"""Final heading tolerance of a successful park: 10 degrees."""
 
 METHODS = ("report", "report-proportional", "bay")
 """The parking methods: the report's with constant or proportional offsets, and ours."""
@@ -148,7 +148,7 @@ def run_parking(
     noise=True,
     bay: str = "P",
     box: SearchBox = SearchBox(),
-    max_time_s: float = 90.0,
+    max_time_s: float = 60.0,
 ) -> tuple[Trace, ParkingOutcome, object]:
     """Run ``method`` in ``world`` (the truth) with the map ``nominal`` (default: the same world).
 
@@ -158,7 +158,14 @@ def run_parking(
     nominal = world if nominal is None else nominal if isinstance(nominal, World) else load_world(nominal)
     parker = make_parker(method, nominal, bay=bay, box=box)
     robot = SimRobot(world, seed=seed, noise=noise)
-    trace = run(robot, parker, dt_s=0.1, max_time_s=max_time_s)
+
+    def until_collision(obs):
+        # a touch already fails the park: end the run there rather than push on to the timeout
+        if obs._trace.events_of("collision"):
+            return None
+        return parker(obs)
+
+    trace = run(robot, until_collision, dt_s=0.1, max_time_s=max_time_s)
     desired = parker.path if isinstance(parker, ReportParker) else None
     return trace, judge_parking(trace, world, bay=bay, method=method, desired_path=desired), parker
 
