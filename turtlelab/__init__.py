@@ -24,7 +24,7 @@ from .frames import compose, inverse, relative_pose, robot_to_world, rotation, w
 from .kinematics import integrate_pose, unicycle_to_wheels, wheels_to_unicycle
 from .readings import Imu, Odometry
 from .run import Observation, Trace, run
-from .scan import Scan
+from .scan import Scan, SearchBox, closest_point, scan_offset
 from .spec import BURGER, LAB_LIMITS, LDS01, SPEC_LIMITS, LidarSpec, Limits, RobotSpec
 
 __version__ = "0.1.0"
@@ -39,6 +39,10 @@ __all__ = [
     "Odometry",
     "Imu",
     "Scan",
+    # the report's obstacle offsets (lab 05)
+    "closest_point",
+    "SearchBox",
+    "scan_offset",
     # the robot's numbers
     "BURGER",
     "LDS01",
