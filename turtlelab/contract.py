@@ -253,6 +253,7 @@ def check_robot(robot: Robot, *, dt_s: float = 0.1, drive_test: bool = True) -> 
         sent = robot.drive(10.0, -10.0)
         robot.stop()
         _require(limits.allows(*sent), f"drive(10, -10) sent {sent}, outside the limits {limits}")
+        _require(robot.last_command == (0.0, 0.0), f"stop() must leave last_command (0, 0), got {robot.last_command}")
         _require(sent[0] > 0 and sent[1] < 0, f"clamping must keep the command's direction, got {sent}")
 
         robot.drive(0.05, 0.0)
