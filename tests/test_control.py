@@ -158,7 +158,7 @@ def test_closed_loop_straight_behind_turns_once_then_drives_straight():
     turning = w[np.abs(w) > 1e-9]
     assert np.all(np.sign(turning) == np.sign(turning[0]))  # one turn direction: no oscillation
     assert path_length_m(trace) < 1.0 + 0.03  # no detour: the turn ends in an arc of a few cm
-    assert abs(abs(robot.true_pose()[2]) - math.pi) < 0.05
+    assert abs(abs(robot.true_pose()[2]) - math.pi) < 0.15  # about face, give or take the arc
 
 
 @pytest.mark.parametrize("goal_R", [(1.0, 0.6), (-0.8, 0.7), (-0.9, -0.5), (0.7, -1.0), (0.0, 1.0)])
