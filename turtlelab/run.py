@@ -119,6 +119,11 @@ class Observation:
         return self.odometry.pose
 
     @property
+    def true_pose(self) -> np.ndarray | None:
+        """Simulator only: the ground-truth pose (3,) in the world frame; None on a real robot."""
+        return self._robot.true_pose()
+
+    @property
     def scan(self) -> Scan:
         if self._scan is None:
             self._scan = self._robot.scan()
