@@ -37,6 +37,21 @@ def _worlds(args: argparse.Namespace) -> int:
     return 0
 
 
+def _demo_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scenario", choices=["move_to", "square"], help="lab 02's move to a point, or lab 03's square")
+    parser.add_argument("--out", default=None, help="figure file (.png/.pdf/.svg); default turtlelab-demo-SCENARIO.png")
+    parser.add_argument("--seed", type=int, default=0, help="the simulator's seed (default 0)")
+    parser.add_argument("--gif", default=None, help="also write an animated GIF of the path to this file")
+
+
+@command("demo", "run a lab scenario in the simulator and write its figure", _demo_arguments)
+def _demo(args: argparse.Namespace) -> int:
+    from .demo import run_demo
+
+    print(run_demo(args.scenario, args.out or f"turtlelab-demo-{args.scenario}.png", seed=args.seed, gif=args.gif))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="turtlelab", description="TurtleBot3 course lab tools")
     sub = parser.add_subparsers(dest="command", required=True)

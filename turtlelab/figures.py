@@ -1,0 +1,92 @@
+"""The labs' figures: a move_to run (path, speeds, wheel speeds) and the square (Figure 4).
+
+Each ``draw_*`` function fills a matplotlib ``Figure`` it is given (as
+:class:`turtlelab.widgets.TuningPanel` expects) and returns its axes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .plotting import plot_robot, plot_scan, plot_trace
+from .spec import LAB_LIMITS
+
+__all__ = ["draw_move_to", "draw_square"]
+
+
+def draw_move_to(trace, figure, *, goal_W=None, limits=None):
+    """Path (truth and odometry) with the goal; v and w against time; wheel speeds against time.
+
+    Dashed grey lines are the limits, so saturation shows as a flat top.
+    """
+    goal_W = goal_W if goal_W is not None else getattr(trace, "goal_W", None)
+    limits = limits if limits is not None else getattr(trace, "limits", LAB_LIMITS)
+    grid = figure.add_gridspec(2, 2, width_ratios=(1.1, 1.0))
+    ax_path = figure.add_subplot(grid[:, 0])
+    ax_body = figure.add_subplot(grid[0, 1])
+    ax_wheels = figure.add_subplot(grid[1, 1], sharex=ax_body)
+
+    plot_trace(trace, ax_path)
+    if goal_W is not None:
+        ax_path.plot(*goal_W, "*", ms=14, color="tab:green", label="goal")
+    ax_path.legend(loc="upper right", fontsize="small")  # a fixed place: "best" costs a redraw's worth
+    if len(trace):
+        plot_robot(trace.truth[0] if np.isfinite(trace.truth[0]).all() else trace.odometry[0], ax_path, color="0.5")
+    ax_path.set_title("path")
+
+    t = trace.t_s
+    ax_body.plot(t, trace.sent[:, 0], color="tab:blue", label="v [m/s]")
+    ax_body.plot(t, trace.sent[:, 1], color="tab:orange", label="ω [rad/s]")
+    _limit_lines(ax_body, t, (limits.max_linear_mps, limits.max_angular_radps, -limits.max_angular_radps))
+    ax_body.set_ylabel("command")
+    ax_body.legend(loc="upper right", fontsize="small")
+    ax_body.set_title("speeds sent (after clamping)")
+
+    ax_wheels.plot(t, trace.wheels_mps[:, 0], color="tab:purple", label="left")
+    ax_wheels.plot(t, trace.wheels_mps[:, 1], color="tab:green", label="right")
+    _limit_lines(ax_wheels, t, (limits.max_wheel_mps, -limits.max_wheel_mps))
+    ax_wheels.set_xlabel("t [s]")
+    ax_wheels.set_ylabel("wheel [m/s]")
+    ax_wheels.legend(loc="upper right", fontsize="small")
+    return ax_path, ax_body, ax_wheels
+
+
+def _limit_lines(ax, t_s, levels) -> None:
+    """Dashed horizontal lines at ``levels`` over the run, as one artist (cheap to redraw)."""
+    if len(t_s) == 0:
+        return
+    t0, t1 = float(t_s[0]), float(t_s[-1])
+    xs = np.array([[t0, t1, np.nan] for _ in levels]).ravel()
+    ys = np.array([[level, level, np.nan] for level in levels]).ravel()
+    ax.plot(xs, ys, color="0.6", ls="--", lw=0.8)
+
+
+def draw_square(trace, results, figure):
+    """Figure 4 of the report: ground truth vs odometry, the corners, and the scan kept at each.
+
+    Each scan is drawn in the world from the pose it was taken at: the ground truth where
+    known (the simulator), else the odometry. Right: odometry drift against time.
+    """
+    grid = figure.add_gridspec(1, 2, width_ratios=(1.4, 1.0))
+    ax_path = figure.add_subplot(grid[0, 0])
+    ax_drift = figure.add_subplot(grid[0, 1])
+    plot_trace(trace, ax_path)
+    colours = ["tab:red", "tab:purple", "tab:brown", "tab:olive", "tab:cyan", "tab:pink"]
+    for k, kept in enumerate(trace.scans):
+        pose = kept.true_pose if kept.true_pose is not None else kept.odometry_pose
+        plot_scan(kept.scan, pose, ax_path, color=colours[k % len(colours)], label=f"scan at {kept.label}")
+    for r in results:
+        ax_path.plot(*r.goal_W, "s", mfc="none", mec="k", ms=8)
+        ax_path.annotate(r.label, r.goal_W, textcoords="offset points", xytext=(6, -12))
+    ax_path.legend(loc="center", fontsize="x-small")
+    ax_path.set_title("ground truth vs odometry")
+
+    drift_mm = 1000.0 * trace.drift_m()
+    ax_drift.plot(trace.t_s, drift_mm, color="tab:orange")
+    for r in results:
+        ax_drift.axvline(r.ended_s, color="0.7", lw=0.8)
+        ax_drift.annotate(r.label, (r.ended_s, 0.0), textcoords="offset points", xytext=(2, 2), color="0.4")
+    ax_drift.set_xlabel("t [s]")
+    ax_drift.set_ylabel("|odometry - truth| [mm]")
+    ax_drift.set_title("odometry drift")
+    return ax_path, ax_drift
