@@ -17,11 +17,14 @@ __all__ = ["draw_move_to", "draw_square"]
 def draw_move_to(trace, figure, *, goal_W=None, limits=None):
     """Path (truth and odometry) with the goal; v and w against time; wheel speeds against time.
 
-    Dashed grey lines are the limits, so saturation shows as a flat top.
+    Dashed grey lines are the limits, so saturation shows as a flat top. The figure gets
+    fixed margins (its layout engine is switched off): a slider redraws on every change, and
+    constrained layout would make each redraw several times slower.
     """
     goal_W = goal_W if goal_W is not None else getattr(trace, "goal_W", None)
     limits = limits if limits is not None else getattr(trace, "limits", LAB_LIMITS)
-    grid = figure.add_gridspec(2, 2, width_ratios=(1.1, 1.0))
+    figure.set_layout_engine("none")
+    grid = figure.add_gridspec(2, 2, width_ratios=(1.1, 1.0), left=0.07, right=0.98, bottom=0.11, top=0.93, wspace=0.22, hspace=0.3)
     ax_path = figure.add_subplot(grid[:, 0])
     ax_body = figure.add_subplot(grid[0, 1])
     ax_wheels = figure.add_subplot(grid[1, 1], sharex=ax_body)
@@ -32,7 +35,7 @@ def draw_move_to(trace, figure, *, goal_W=None, limits=None):
     ax_path.legend(loc="upper right", fontsize="small")  # a fixed place: "best" costs a redraw's worth
     if len(trace):
         plot_robot(trace.truth[0] if np.isfinite(trace.truth[0]).all() else trace.odometry[0], ax_path, color="0.5")
-    ax_path.set_title("path")
+    ax_path.set_title("path", y=1.0)  # a fixed title position skips a costly layout pass
 
     t = trace.t_s
     ax_body.plot(t, trace.sent[:, 0], color="tab:blue", label="v [m/s]")
@@ -40,7 +43,8 @@ def draw_move_to(trace, figure, *, goal_W=None, limits=None):
     _limit_lines(ax_body, t, (limits.max_linear_mps, limits.max_angular_radps, -limits.max_angular_radps))
     ax_body.set_ylabel("command")
     ax_body.legend(loc="upper right", fontsize="small")
-    ax_body.set_title("speeds sent (after clamping)")
+    ax_body.set_title("speeds sent (after clamping)", y=1.0)
+    ax_body.tick_params(labelbottom=False)
 
     ax_wheels.plot(t, trace.wheels_mps[:, 0], color="tab:purple", label="left")
     ax_wheels.plot(t, trace.wheels_mps[:, 1], color="tab:green", label="right")
@@ -48,6 +52,8 @@ def draw_move_to(trace, figure, *, goal_W=None, limits=None):
     ax_wheels.set_xlabel("t [s]")
     ax_wheels.set_ylabel("wheel [m/s]")
     ax_wheels.legend(loc="upper right", fontsize="small")
+    for ax in (ax_path, ax_body, ax_wheels):
+        ax.locator_params(nbins=5)  # fewer ticks, a faster redraw
     return ax_path, ax_body, ax_wheels
 
 
