@@ -17,7 +17,7 @@ import importlib
 
 from .backends import connect
 from .contract import ContractError, Event, Robot, RobotClosedError, check_robot
-from .control import Gains, MoveToCommand, move_to
+from .control import Gains, MoveToCommand, move_to, move_to_controller
 from .data import data_dir, data_path
 from .errors import BackendUnavailableError, ConfigError, MissingExtraError, TurtlelabError, WorldFileError
 from .frames import compose, inverse, relative_pose, robot_to_world, rotation, world_to_robot, wrap_angle
@@ -26,6 +26,7 @@ from .readings import Imu, Odometry
 from .run import Observation, Trace, run
 from .scan import Scan
 from .spec import BURGER, LAB_LIMITS, LDS01, SPEC_LIMITS, LidarSpec, Limits, RobotSpec
+from .trajectory import WaypointFollower, WaypointResult, follow, polyline_waypoints, square_waypoints
 
 __version__ = "0.1.0"
 
@@ -65,6 +66,13 @@ __all__ = [
     "run",
     "Trace",
     "Observation",
+    "move_to_controller",
+    # trajectories
+    "square_waypoints",
+    "polyline_waypoints",
+    "WaypointFollower",
+    "WaypointResult",
+    "follow",
     # files
     "data_dir",
     "data_path",
