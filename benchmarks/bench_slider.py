@@ -39,7 +39,8 @@ def main(argv=None) -> None:
     from turtlelab.figures import draw_move_to
     from turtlelab.scenarios import move_to_panel, simulate_move_to
 
-    panel = move_to_panel(seed=0)
+    with contextlib.redirect_stdout(io.StringIO()):  # headless, the panel's display() prints a repr
+        panel = move_to_panel(seed=0)
     FigureCanvasAgg(panel.figure)  # render as the notebook's inline backend does
     panel.figure.canvas.draw()
     trace = panel.result
