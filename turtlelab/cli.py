@@ -2,6 +2,7 @@
 
     turtlelab demo square --out square.png      run a scenario in the simulator, write a figure
     turtlelab worlds                            list the shipped worlds
+    turtlelab serve --world parking             serve a world as a virtual TurtleBot3 (rosbridge, port 9090)
 
 Each subcommand is a function registered in ``COMMANDS``; ``main(argv)`` returns an exit code.
 """
@@ -35,6 +36,19 @@ def _worlds(args: argparse.Namespace) -> int:
     for name in world_names():
         print(f"{name:12s} {load_world(name).description}")
     return 0
+
+
+def _serve_arguments(parser: argparse.ArgumentParser) -> None:
+    from .sim.server import add_serve_arguments
+
+    add_serve_arguments(parser)
+
+
+@command("serve", "serve a simulated world as a virtual TurtleBot3 over rosbridge", _serve_arguments)
+def _serve(args: argparse.Namespace) -> int:
+    from .sim.server import serve_command
+
+    return serve_command(args)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,311 @@
+"""ROS messages as rosbridge sends them: JSON-ready dicts, per ROS version.
+
+The few message and service types the virtual TurtleBot3 speaks are written out below as
+field lists, as in their ``.msg`` files. From those this module
+
+* builds outgoing messages (LaserScan, Odometry, Imu, ...) as plain dicts, with float32
+  fields rounded to float32 the way a real message carries them;
+* checks and completes incoming ones exactly the way rosbridge's ``populate_instance``
+  does: an unknown field fails the whole message, an int is accepted in a float field,
+  any other type mismatch fails, missing fields keep their defaults;
+* encodes NaN and +-inf as JSON ``null`` (JSON has neither).
+
+Time is ``{secs, nsecs}`` on ROS 1 and ``{sec, nanosec}`` on ROS 2 (which accepts both on
+input). ROS 1's Header also carries ``seq``. Type names are ``pkg/Type`` on ROS 1 and
+``pkg/msg/Type`` (services ``pkg/srv/Type``) on ROS 2; both servers accept ``pkg/Type``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "MessageError",
+    "MESSAGES",
+    "SERVICES",
+    "canonical_type",
+    "wire_type",
+    "default_message",
+    "populate",
+    "populate_service_args",
+    "jsonable",
+    "float32",
+    "float32_list",
+    "time_msg",
+    "yaw_quaternion",
+]
+
+# ----- definitions: (field, type); "T[]" a sequence, "T[n]" a fixed array, "time" builtin time -----
+MESSAGES: dict[str, tuple[tuple[str, str], ...]] = {
+    "std_msgs/Header": (("stamp", "time"), ("frame_id", "string")),  # ROS 1: seq uint32 first
+    "std_msgs/String": (("data", "string"),),
+    "std_msgs/Bool": (("data", "bool"),),
+    "std_msgs/Float64": (("data", "float64"),),
+    "std_msgs/Empty": (),
+    "geometry_msgs/Vector3": (("x", "float64"), ("y", "float64"), ("z", "float64")),
+    "geometry_msgs/Point": (("x", "float64"), ("y", "float64"), ("z", "float64")),
+    "geometry_msgs/Quaternion": (("x", "float64"), ("y", "float64"), ("z", "float64"), ("w", "float64")),
+    "geometry_msgs/Pose": (("position", "geometry_msgs/Point"), ("orientation", "geometry_msgs/Quaternion")),
+    "geometry_msgs/PoseWithCovariance": (("pose", "geometry_msgs/Pose"), ("covariance", "float64[36]")),
+    "geometry_msgs/Twist": (("linear", "geometry_msgs/Vector3"), ("angular", "geometry_msgs/Vector3")),
+    "geometry_msgs/TwistStamped": (("header", "std_msgs/Header"), ("twist", "geometry_msgs/Twist")),
+    "geometry_msgs/TwistWithCovariance": (("twist", "geometry_msgs/Twist"), ("covariance", "float64[36]")),
+    "nav_msgs/Odometry": (
+        ("header", "std_msgs/Header"),
+        ("child_frame_id", "string"),
+        ("pose", "geometry_msgs/PoseWithCovariance"),
+        ("twist", "geometry_msgs/TwistWithCovariance"),
+    ),
+    "sensor_msgs/Imu": (
+        ("header", "std_msgs/Header"),
+        ("orientation", "geometry_msgs/Quaternion"),
+        ("orientation_covariance", "float64[9]"),
+        ("angular_velocity", "geometry_msgs/Vector3"),
+        ("angular_velocity_covariance", "float64[9]"),
+        ("linear_acceleration", "geometry_msgs/Vector3"),
+        ("linear_acceleration_covariance", "float64[9]"),
+    ),
+    "sensor_msgs/LaserScan": (
+        ("header", "std_msgs/Header"),
+        ("angle_min", "float32"),
+        ("angle_max", "float32"),
+        ("angle_increment", "float32"),
+        ("time_increment", "float32"),
+        ("scan_time", "float32"),
+        ("range_min", "float32"),
+        ("range_max", "float32"),
+        ("ranges", "float32[]"),
+        ("intensities", "float32[]"),
+    ),
+    "sensor_msgs/JointState": (
+        ("header", "std_msgs/Header"),
+        ("name", "string[]"),
+        ("position", "float64[]"),
+        ("velocity", "float64[]"),
+        ("effort", "float64[]"),
+    ),
+    "sensor_msgs/BatteryState": (
+        ("header", "std_msgs/Header"),
+        ("voltage", "float32"),
+        ("temperature", "float32"),
+        ("current", "float32"),
+        ("charge", "float32"),
+        ("capacity", "float32"),
+        ("design_capacity", "float32"),
+        ("percentage", "float32"),
+        ("power_supply_status", "uint8"),
+        ("power_supply_health", "uint8"),
+        ("power_supply_technology", "uint8"),
+        ("present", "bool"),
+        ("cell_voltage", "float32[]"),
+        ("cell_temperature", "float32[]"),
+        ("location", "string"),
+        ("serial_number", "string"),
+    ),
+}
+
+# service type -> (request fields, response fields); ROS 1 rosapi's package is "rosapi"
+SERVICES: dict[str, tuple[tuple[tuple[str, str], ...], tuple[tuple[str, str], ...]]] = {
+    "std_srvs/Empty": ((), ()),
+    "std_srvs/Trigger": ((), (("success", "bool"), ("message", "string"))),
+    "std_srvs/SetBool": ((("data", "bool"),), (("success", "bool"), ("message", "string"))),
+    "rosapi/Topics": ((), (("topics", "string[]"), ("types", "string[]"))),
+    "rosapi/TopicType": ((("topic", "string"),), (("type", "string"),)),
+    "rosapi/Services": ((), (("services", "string[]"),)),
+    "rosapi/ServiceType": ((("service", "string"),), (("type", "string"),)),
+}
+
+_INTS = {"int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64", "byte", "char", "octet"}
+_FLOATS = {"float32", "float64"}
+_PRIMITIVES = _INTS | _FLOATS | {"bool", "string"}
+
+
+class MessageError(ValueError):
+    """An incoming message that does not fit its type; the text says which field and why."""
+
+
+# ----- type names ---------------------------------------------------------------------------------
+def canonical_type(name: object, ros2: bool, kind: str = "msg") -> str | None:
+    """``pkg/Type`` for a type name as a client may write it, or None if it is not one.
+
+    ROS 2 accepts ``pkg/Type`` and ``pkg/msg/Type`` (``pkg/srv/Type`` for services);
+    ROS 1 only ``pkg/Type``. rosapi's ROS 2 package ``rosapi_msgs`` maps to ``rosapi``.
+    """
+    if not isinstance(name, str):
+        return None
+    parts = name.strip("/").split("/")
+    if len(parts) == 3 and ros2 and parts[1] == kind:
+        parts = [parts[0], parts[2]]
+    if len(parts) != 2 or not all(parts):
+        return None
+    if parts[0] == "rosapi_msgs":
+        parts[0] = "rosapi"
+    return "/".join(parts)
+
+
+def wire_type(canonical: str, ros2: bool, kind: str = "msg") -> str:
+    """The name a ROS 1 or ROS 2 rosapi reports for ``pkg/Type``."""
+    package, name = canonical.split("/")
+    if not ros2:
+        return canonical
+    if package == "rosapi":
+        package = "rosapi_msgs"
+    return f"{package}/{kind}/{name}"
+
+
+def _fields(type_name: str, ros2: bool) -> tuple[tuple[str, str], ...]:
+    fields = MESSAGES[type_name]
+    if type_name == "std_msgs/Header" and not ros2:
+        fields = (("seq", "uint32"),) + fields
+    return fields
+
+
+def _split_array(field_type: str) -> tuple[str, int | None] | None:
+    """("float64", 9) for "float64[9]", ("float32", None) for "float32[]", None for a scalar."""
+    if not field_type.endswith("]"):
+        return None
+    base, size = field_type[:-1].split("[")
+    return base, (int(size) if size else None)
+
+
+# ----- building messages ---------------------------------------------------------------------------
+def time_msg(t_s: float, ros2: bool) -> dict[str, int]:
+    """A time stamp: seconds and nanoseconds (t >= 0)."""
+    sec = int(math.floor(t_s))
+    nsec = min(int(round((t_s - sec) * 1e9)), 999_999_999)
+    return {"sec": sec, "nanosec": nsec} if ros2 else {"secs": sec, "nsecs": nsec}
+
+
+def _default(field_type: str, ros2: bool) -> Any:
+    array = _split_array(field_type)
+    if array is not None:
+        base, size = array
+        return [] if size is None else [_default(base, ros2) for _ in range(size)]
+    if field_type == "time":
+        return time_msg(0.0, ros2)
+    if field_type in _FLOATS:
+        return 0.0
+    if field_type in _INTS:
+        return 0
+    if field_type == "bool":
+        return False
+    if field_type == "string":
+        return ""
+    return default_message(field_type, ros2)
+
+
+def default_message(type_name: str, ros2: bool) -> dict[str, Any]:
+    """A ``type_name`` message with every field at its default (zeros, empty, false)."""
+    return {name: _default(ftype, ros2) for name, ftype in _fields(type_name, ros2)}
+
+
+def yaw_quaternion(yaw_rad: float) -> dict[str, float]:
+    """The rotation by ``yaw`` about +z: q = (0, 0, sin(yaw/2), cos(yaw/2))."""
+    return {"x": 0.0, "y": 0.0, "z": math.sin(0.5 * yaw_rad), "w": math.cos(0.5 * yaw_rad)}
+
+
+def float32(value: float) -> float:
+    """``value`` rounded to float32, as a float32 message field carries it."""
+    return float(np.float32(value))
+
+
+def float32_list(values) -> list[float]:
+    return np.asarray(values, dtype=np.float32).astype(float).tolist()
+
+
+def jsonable(value: Any) -> Any:
+    """``value`` with every NaN and +-inf replaced by None (JSON null), as rosbridge does."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: jsonable(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [jsonable(v) for v in value]
+    return value
+
+
+# ----- incoming messages (rosbridge's populate_instance) ---------------------------------------------
+def populate(value: Any, type_name: str, ros2: bool) -> dict[str, Any]:
+    """The full ``type_name`` message for a client's JSON ``value``; MessageError if it does not fit.
+
+    Like rosbridge: unknown fields fail, ints are cast to float in float fields, other
+    mismatches fail, absent fields keep their defaults. A given Header gets the current
+    stamp unless the message sets one (the caller fills "now").
+    """
+    return _populate_message(value, type_name, type_name, [], ros2)
+
+
+def _mismatch(root: str, stack: list[str], expected: str, got: Any) -> MessageError:
+    found = type(got).__name__
+    if not stack:
+        return MessageError(f"Expected a JSON object for type {root} but received a {found}")
+    return MessageError(f"{root} message requires a {expected} for field {'.'.join(stack)}, but got a {found}")
+
+
+def _populate_message(value, type_name, root, stack, ros2) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise _mismatch(root, stack, type_name, value)
+    fields = dict(_fields(type_name, ros2))
+    out = default_message(type_name, ros2)
+    for name, item in value.items():
+        if name not in fields:
+            raise MessageError(f"Message type {root} does not have a field {'.'.join(stack + [name])}")
+        out[name] = _populate_field(item, fields[name], root, stack + [name], ros2)
+    return out
+
+
+def _populate_field(value, field_type, root, stack, ros2):
+    array = _split_array(field_type)
+    if array is not None:
+        base, size = array
+        if not isinstance(value, list):
+            raise _mismatch(root, stack, field_type, value)
+        if size is not None and len(value) != size:
+            raise MessageError(f"{root} message requires {size} values for field {'.'.join(stack)}, but got {len(value)}")
+        return [_populate_field(v, base, root, stack, ros2) for v in value]
+    if field_type == "time":
+        if not isinstance(value, dict):
+            raise _mismatch(root, stack, "time", value)
+        sec = value.get("sec", value.get("secs", 0))
+        nsec = value.get("nanosec", value.get("nsecs", 0))
+        for part in (sec, nsec):
+            if isinstance(part, bool) or not isinstance(part, int):
+                raise _mismatch(root, stack, "int32", part)
+        return {"sec": sec, "nanosec": nsec} if ros2 else {"secs": sec, "nsecs": nsec}
+    if field_type in _PRIMITIVES:
+        # an int in a float field is what JSON gives for 1.0: accepted (bool is an int in Python, as in rosbridge)
+        if field_type in _FLOATS and isinstance(value, int):
+            return float(value)
+        if field_type in _FLOATS and isinstance(value, float):
+            return value
+        if field_type in _INTS and isinstance(value, int) and not isinstance(value, bool):
+            return value
+        if field_type == "bool" and isinstance(value, bool):
+            return value
+        if field_type == "string" and isinstance(value, str):
+            return value
+        raise _mismatch(root, stack, field_type, value)
+    return _populate_message(value, field_type, root, stack, ros2)
+
+
+def populate_service_args(args: Any, service_type: str, ros2: bool) -> dict[str, Any]:
+    """The request of ``service_type`` from call_service ``args``: a dict, or a list in field order."""
+    request_fields = SERVICES[service_type][0]
+    if isinstance(args, list):
+        if len(args) > len(request_fields):
+            raise MessageError(f"{service_type} request takes {len(request_fields)} arguments, got {len(args)}")
+        args = {name: item for (name, _), item in zip(request_fields, args)}
+    if args is None:
+        args = {}
+    if not isinstance(args, dict):
+        raise MessageError(f"Expected a JSON object or list for the arguments of {service_type} but received a {type(args).__name__}")
+    fields = dict(request_fields)
+    out = {name: _default(ftype, ros2) for name, ftype in request_fields}
+    for name, item in args.items():
+        if name not in fields:
+            raise MessageError(f"Message type {service_type}Request does not have a field {name}")
+        out[name] = _populate_field(item, fields[name], f"{service_type}Request", [name], ros2)
+    return out

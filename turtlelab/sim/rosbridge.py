@@ -1,0 +1,465 @@
+"""The rosbridge v2 protocol, server side: a small ROS graph and one session per client.
+
+Messages are JSON objects in WebSocket text frames; ``op`` says what each one is. This
+module follows the reference server (rosbridge_suite) where a client can tell:
+
+* a frame that is not valid JSON is kept in a buffer, and the first complete JSON object
+  with an ``op`` found in the buffer later is processed (the garbage before it is dropped);
+  several objects in one frame are all processed;
+* a message without ``op``, an unknown ``op`` (``status``, ``set_level`` and ``auth``
+  included), a missing or mistyped argument, an unknown field or a wrongly typed value in
+  a ``msg``: logged on the server and dropped. Nothing is sent back (the reference sends
+  no ``status`` messages), and the connection stays open;
+* a failed ``call_service`` is the one error the client hears of: a ``service_response``
+  with ``result: false`` and the error text as ``values``;
+* ``subscribe`` with ``throttle_rate`` (ms) drops the messages that arrive within that
+  time of the last one sent, unless ``queue_length`` > 0 keeps the newest for later;
+  several subscriptions of one client to one topic share the smallest throttle and queue;
+* ``publish`` without ``advertise`` publishes on an existing topic; a topic nobody has
+  advertised is an error ("Cannot infer topic type"); a type that conflicts with the
+  topic's is an error; a given ``header`` without ``stamp`` is stamped now;
+* NaN and +-inf in outgoing messages are JSON ``null``.
+
+Not implemented (logged as unsupported): ``compression`` other than "none" and
+``fragment_size`` on outgoing messages. Incoming ``fragment`` messages are reassembled.
+Only the message types in :mod:`turtlelab.sim.messages` are known, as a ROS machine knows
+only the packages it has installed.
+"""
+
+from __future__ import annotations
+
+import collections
+import itertools
+import json
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from .messages import MESSAGES, SERVICES, MessageError, canonical_type, jsonable, populate, populate_service_args, time_msg, wire_type
+
+__all__ = ["Graph", "Session", "ProtocolError", "MAX_BUFFER_CHARS"]
+
+MAX_BUFFER_CHARS = 1 << 20  # unparsable input beyond this is dropped rather than kept
+_DECODER = json.JSONDecoder()
+
+
+class ProtocolError(ValueError):
+    """A message the protocol rejects; logged on the server, as rosbridge does."""
+
+
+def encode(message: dict[str, Any]) -> str:
+    """One protocol message as JSON text, NaN and inf as null."""
+    return json.dumps(jsonable(message), allow_nan=False, separators=(",", ":"))
+
+
+# ----- the graph: topics and services every session sees -------------------------------------------
+@dataclass
+class _Topic:
+    name: str
+    type: str  # canonical pkg/Type
+    permanent: bool = False  # one of the robot's own topics
+    on_message: Callable[[dict[str, Any]], None] | None = None  # the robot listens to it
+    publishers: set = field(default_factory=set)  # sessions that advertised it
+    subscribers: dict = field(default_factory=dict)  # session -> _Subscription
+
+
+@dataclass
+class _Service:
+    name: str
+    type: str | None  # canonical pkg/Type; None for a client's service of a type we do not know
+    handler: Callable[[dict[str, Any]], dict[str, Any]] | None = None  # served here
+    provider: Session | None = None  # served by a client (advertise_service)
+
+
+class Graph:
+    """The topics and services of the virtual robot and of every connected client.
+
+    ``clock()`` gives the ROS time [s] used to stamp headers; ``call_later(delay_s, fn)``
+    schedules ``fn`` on the server's event loop (for queued, throttled messages).
+    """
+
+    def __init__(self, ros2: bool, clock: Callable[[], float], call_later: Callable[[float, Callable[[], None]], Any], logger: logging.Logger):
+        self.ros2 = ros2
+        self.clock = clock
+        self.call_later = call_later
+        self.logger = logger
+        self.topics: dict[str, _Topic] = {}
+        self.services: dict[str, _Service] = {}
+        self.sessions: set[Session] = set()
+        self._call_ids = itertools.count(1)
+        self.pending_calls: dict[str, tuple[Session, Any, str]] = {}
+        self.add_service("/rosapi/topics", "rosapi/Topics", self._rosapi_topics)
+        self.add_service("/rosapi/topic_type", "rosapi/TopicType", self._rosapi_topic_type)
+        self.add_service("/rosapi/services", "rosapi/Services", self._rosapi_services)
+        self.add_service("/rosapi/service_type", "rosapi/ServiceType", self._rosapi_service_type)
+
+    # the robot's side
+    def add_topic(self, name: str, type_name: str, on_message: Callable[[dict[str, Any]], None] | None = None) -> None:
+        """A topic of the robot's own: it publishes it, or listens to it when ``on_message`` is given."""
+        self.topics[name] = _Topic(name, type_name, permanent=True, on_message=on_message)
+
+    def add_service(self, name: str, type_name: str, handler: Callable[[dict[str, Any]], dict[str, Any]]) -> None:
+        """A service served by the robot: ``handler(request) -> response``; an exception fails the call."""
+        self.services[name] = _Service(name, type_name, handler=handler)
+
+    def has_subscribers(self, topic: str) -> bool:
+        t = self.topics.get(topic)
+        return bool(t and t.subscribers)
+
+    def publish(self, topic: str, message: dict[str, Any]) -> None:
+        """Deliver ``message`` on ``topic`` to the robot (if it listens) and every subscribed client."""
+        t = self.topics[topic]
+        if t.on_message is not None:
+            t.on_message(message)
+        if t.subscribers:
+            text = encode({"op": "publish", "topic": topic, "msg": message})
+            for subscription in list(t.subscribers.values()):
+                subscription.offer(text)
+
+    # rosapi
+    def _rosapi_topics(self, request):
+        names = sorted(self.topics)
+        return {"topics": names, "types": [wire_type(self.topics[n].type, self.ros2) for n in names]}
+
+    def _rosapi_topic_type(self, request):
+        t = self.topics.get(request["topic"])
+        return {"type": wire_type(t.type, self.ros2) if t else ""}
+
+    def _rosapi_services(self, request):
+        return {"services": sorted(self.services)}
+
+    def _rosapi_service_type(self, request):
+        s = self.services.get(request["service"])
+        return {"type": wire_type(s.type, self.ros2, "srv") if s and s.type else ""}
+
+    def forget(self, topic: _Topic) -> None:
+        if not topic.permanent and not topic.publishers and not topic.subscribers:
+            self.topics.pop(topic.name, None)
+
+
+# ----- one client -----------------------------------------------------------------------------------
+class _Subscription:
+    """One client's subscriptions to one topic: throttling and queueing as rosbridge does."""
+
+    def __init__(self, session: Session):
+        self.session = session
+        self.requests: dict[Any, tuple[int, int]] = {}  # subscription id -> (throttle_rate ms, queue_length)
+        self.throttle_s = 0.0
+        self.queue_length = 0
+        self.queue: collections.deque[str] = collections.deque()
+        self.last_sent = -float("inf")
+        self.flush_scheduled = False
+
+    def update(self) -> None:
+        self.throttle_s = min(r[0] for r in self.requests.values()) / 1000.0
+        self.queue_length = max(min(r[1] for r in self.requests.values()), 0)
+        # the newest queue_length messages wait for the window to open; none without a queue
+        self.queue = collections.deque(self.queue, maxlen=self.queue_length) if self.queue_length else collections.deque()
+
+    def offer(self, text: str) -> None:
+        now = time.monotonic()
+        # a message inside the throttle window is dropped, or queued when a queue was asked for
+        if now - self.last_sent >= self.throttle_s:
+            self.last_sent = now
+            self.session.send(text)
+        elif self.queue_length > 0:
+            self.queue.append(text)
+            if not self.flush_scheduled:
+                self.flush_scheduled = True
+                self.session.graph.call_later(self.last_sent + self.throttle_s - now, self.flush)
+
+    def flush(self) -> None:
+        self.flush_scheduled = False
+        if self.queue and not self.session.closed:
+            self.last_sent = time.monotonic()
+            self.session.send(self.queue.popleft())
+            if self.queue:
+                self.flush_scheduled = True
+                self.session.graph.call_later(self.throttle_s, self.flush)
+
+
+def _check_fields(msg: dict, required: tuple[tuple[str, type | tuple], ...], optional: tuple[tuple[str, type | tuple], ...] = ()) -> None:
+    """rosbridge's basic_type_check: required fields present, every given one of its type."""
+    for name, _ in required:
+        if name not in msg:
+            raise ProtocolError(f"Expected a {name} field but none was found.")
+    for name, types in required + optional:
+        if name in msg:
+            value = msg[name]
+            kinds = types if isinstance(types, tuple) else (types,)
+            if not isinstance(value, kinds) or (isinstance(value, bool) and bool not in kinds):
+                names = ", ".join(k.__name__ for k in kinds)
+                raise ProtocolError(f"Expected field {name} to be one of ({names}). Invalid value: {value!r}")
+
+
+class Session:
+    """The protocol state of one connected client. ``send(text)`` queues a frame to it."""
+
+    def __init__(self, graph: Graph, client_id: str, send: Callable[[str], None]):
+        self.graph = graph
+        self.client_id = client_id
+        self._send = send
+        self.closed = False
+        self._buffer = ""
+        self._fragments: dict[Any, dict[int, str]] = {}
+        self.ops: dict[str, Callable[[dict], None]] = {
+            "advertise": self.advertise,
+            "unadvertise": self.unadvertise,
+            "publish": self.publish,
+            "subscribe": self.subscribe,
+            "unsubscribe": self.unsubscribe,
+            "call_service": self.call_service,
+            "advertise_service": self.advertise_service,
+            "unadvertise_service": self.unadvertise_service,
+            "service_response": self.service_response,
+            "fragment": self.fragment,
+        }
+        graph.sessions.add(self)
+
+    # ----- plumbing -----
+    def send(self, text: str) -> None:
+        if not self.closed:
+            self._send(text)
+
+    def log(self, level: int, message: str, mid: Any = None) -> None:
+        prefix = f"[Client {self.client_id}]" + (f" [id: {mid}]" if mid is not None else "")
+        self.graph.logger.log(level, "%s %s", prefix, message)
+
+    def incoming(self, text: str) -> None:
+        """Process one frame from the client: zero, one or several protocol messages."""
+        self._buffer += text
+        while self._buffer.strip():
+            message = self._next_message()
+            if message is None:
+                if len(self._buffer) > MAX_BUFFER_CHARS:
+                    self.log(logging.ERROR, f"dropped {len(self._buffer)} characters of input that is not JSON")
+                    self._buffer = ""
+                return
+            self.dispatch(message)
+        self._buffer = ""
+
+    def _next_message(self) -> Any:
+        """The next JSON message in the buffer, or None when none is complete yet."""
+        try:
+            message = json.loads(self._buffer)
+        except ValueError:
+            pass
+        else:
+            self._buffer = ""
+            return message
+        start = self._buffer.find("{")
+        while start >= 0:
+            try:
+                message, end = _DECODER.raw_decode(self._buffer, start)
+            except ValueError:
+                pass
+            else:
+                if isinstance(message, dict) and "op" in message:
+                    skipped = self._buffer[:start]
+                    if skipped.strip():
+                        self.log(logging.ERROR, f"dropped input that is not JSON: {skipped[:200]!r}")
+                    self._buffer = self._buffer[end:]
+                    return message
+            start = self._buffer.find("{", start + 1)
+        self.log(logging.WARNING, f"input is not (yet) valid JSON, kept until more arrives: {self._buffer[:200]!r}")
+        return None
+
+    def dispatch(self, message: Any) -> None:
+        if not isinstance(message, dict) or "op" not in message:
+            mid = message.get("id") if isinstance(message, dict) else None
+            self.log(logging.ERROR, f"Received a message without an op. All messages require 'op' field with value one of: {list(self.ops)}. Original message was: {str(message)[:200]}", mid)
+            return
+        op, mid = message["op"], message.get("id")
+        handler = self.ops.get(op) if isinstance(op, str) else None
+        if handler is None:
+            self.log(logging.ERROR, f"Unknown operation: {op}.  Allowed operations: {list(self.ops)}", mid)
+            return
+        try:
+            handler(message)
+        except (ProtocolError, MessageError) as error:
+            self.log(logging.ERROR, f"{op}: {error}", mid)
+        except Exception as error:  # a bug of ours must not end the connection either
+            self.graph.logger.exception("[Client %s] %s failed", self.client_id, op)
+            self.log(logging.ERROR, f"{op}: {type(error).__name__}: {error}", mid)
+
+    def close(self) -> None:
+        """The client is gone: drop its subscriptions, publishers and services."""
+        if self.closed:
+            return
+        self.closed = True
+        graph = self.graph
+        for topic in list(graph.topics.values()):
+            topic.subscribers.pop(self, None)
+            topic.publishers.discard(self)
+            graph.forget(topic)
+        for service in list(graph.services.values()):
+            if service.provider is self:
+                del graph.services[service.name]
+        for call_id, (caller, caller_id, service_name) in list(graph.pending_calls.items()):
+            if caller is self:
+                del graph.pending_calls[call_id]
+            elif graph.services.get(service_name) is None:
+                del graph.pending_calls[call_id]
+                caller._service_failure(service_name, caller_id, f"Service {service_name} was unadvertised while the call was pending")
+        graph.sessions.discard(self)
+
+    # ----- topics -----
+    def _resolve_type(self, type_name: str) -> str:
+        canonical = canonical_type(type_name, self.graph.ros2)
+        if canonical is None:
+            raise ProtocolError(f"{type_name} is not a valid type string")
+        if canonical not in MESSAGES:
+            raise ProtocolError(f"Unable to load the message type {type_name}: the virtual TurtleBot3 knows {sorted(MESSAGES)}")
+        return canonical
+
+    def _topic_for(self, name: str, type_name: str | None) -> _Topic:
+        graph = self.graph
+        existing = graph.topics.get(name)
+        if type_name is None:
+            if existing is None:
+                raise ProtocolError(f"Cannot infer topic type for topic {name} as it is not yet advertised")
+            return existing
+        canonical = self._resolve_type(type_name)
+        if existing is None:
+            existing = graph.topics[name] = _Topic(name, canonical)
+        elif existing.type != canonical:
+            raise ProtocolError(
+                f"Tried to register topic {name} with type {type_name} but it is already established with type "
+                f"{wire_type(existing.type, graph.ros2)}"
+            )
+        return existing
+
+    def advertise(self, msg: dict) -> None:
+        _check_fields(msg, (("topic", str), ("type", str)), (("latch", bool), ("queue_size", int)))
+        self._topic_for(msg["topic"], msg["type"]).publishers.add(self)
+
+    def unadvertise(self, msg: dict) -> None:
+        _check_fields(msg, (("topic", str),))
+        topic = self.graph.topics.get(msg["topic"])
+        if topic is not None and self in topic.publishers:
+            topic.publishers.discard(self)
+            self.graph.forget(topic)
+
+    def publish(self, msg: dict) -> None:
+        _check_fields(msg, (("topic", str),), (("latch", bool), ("queue_size", int)))
+        topic = self._topic_for(msg["topic"], None)
+        body = msg.get("msg", {})
+        full = populate(body, topic.type, self.graph.ros2)
+        if isinstance(body, dict) and isinstance(body.get("header"), dict) and "stamp" not in body["header"]:
+            full["header"]["stamp"] = time_msg(self.graph.clock(), self.graph.ros2)
+        topic.publishers.add(self)  # rosbridge registers a publisher on first publish
+        self.graph.publish(topic.name, full)
+
+    def subscribe(self, msg: dict) -> None:
+        _check_fields(
+            msg,
+            (("topic", str),),
+            (("type", str), ("throttle_rate", int), ("queue_length", int), ("fragment_size", int), ("compression", str)),
+        )
+        compression = msg.get("compression", "none")
+        if compression != "none":
+            raise ProtocolError(f"compression {compression!r} is not supported by the virtual TurtleBot3; use 'none'")
+        topic = self._topic_for(msg["topic"], msg.get("type"))
+        subscription = topic.subscribers.get(self)
+        if subscription is None:
+            subscription = topic.subscribers[self] = _Subscription(self)
+        subscription.requests[msg.get("id")] = (max(msg.get("throttle_rate", 0), 0), msg.get("queue_length", 0))
+        subscription.update()
+
+    def unsubscribe(self, msg: dict) -> None:
+        _check_fields(msg, (("topic", str),))
+        topic = self.graph.topics.get(msg["topic"])
+        subscription = topic.subscribers.get(self) if topic else None
+        if subscription is None:
+            return
+        sid = msg.get("id")
+        if sid is None:
+            subscription.requests.clear()
+        else:
+            subscription.requests.pop(sid, None)
+        if subscription.requests:
+            subscription.update()
+        else:
+            del topic.subscribers[self]
+            self.graph.forget(topic)
+
+    # ----- services -----
+    def _service_failure(self, service: str, cid: Any, text: str) -> None:
+        self.log(logging.ERROR, f"call_service {service}: {text}", cid)
+        reply = {"op": "service_response", "service": service, "values": text, "result": False}
+        if cid is not None:
+            reply["id"] = cid
+        self.send(encode(reply))
+
+    def call_service(self, msg: dict) -> None:
+        _check_fields(msg, (("service", str),), (("fragment_size", (int, type(None))), ("compression", str)))
+        name, cid = msg["service"], msg.get("id")
+        if cid is None and "#" in name:  # the deprecated "/service#id" form
+            name, cid = name.split("#", 1)
+        service = self.graph.services.get(name)
+        if service is None:
+            self._service_failure(msg["service"], cid, f"Service {name} does not exist")
+            return
+        if service.provider is not None:
+            call_id = f"service_request:{name}:{next(self.graph._call_ids)}"
+            self.graph.pending_calls[call_id] = (self, cid, name)
+            service.provider.send(encode({"op": "call_service", "id": call_id, "service": name, "args": msg.get("args", {})}))
+            return
+        try:
+            request = populate_service_args(msg.get("args", []), service.type, self.graph.ros2)
+            values = service.handler(request)
+        except Exception as error:
+            self._service_failure(msg["service"], cid, str(error))
+            return
+        reply = {"op": "service_response", "service": msg["service"], "values": values, "result": True}
+        if cid is not None:
+            reply["id"] = cid
+        self.send(encode(reply))
+
+    def advertise_service(self, msg: dict) -> None:
+        _check_fields(msg, (("service", str), ("type", str)))
+        name = msg["service"]
+        existing = self.graph.services.get(name)
+        if existing is not None and existing.provider is None:
+            raise ProtocolError(f"service {name} is served by the robot and cannot be advertised by a client")
+        if existing is not None:
+            self.log(logging.WARNING, f"Duplicate service advertised. Overwriting {name}.")
+        canonical = canonical_type(msg["type"], self.graph.ros2, "srv")
+        if canonical is None:
+            raise ProtocolError(f"{msg['type']} is not a valid type string")
+        self.graph.services[name] = _Service(name, canonical, provider=self)
+
+    def unadvertise_service(self, msg: dict) -> None:
+        _check_fields(msg, (("service", str),))
+        service = self.graph.services.get(msg["service"])
+        if service is not None and service.provider is self:
+            del self.graph.services[msg["service"]]
+
+    def service_response(self, msg: dict) -> None:
+        _check_fields(msg, (("service", str),), (("result", bool),))
+        pending = self.graph.pending_calls.pop(msg.get("id"), None)
+        if pending is None:
+            raise ProtocolError(f"no pending call with id {msg.get('id')!r} for service {msg['service']}")
+        caller, caller_id, name = pending
+        reply = {"op": "service_response", "service": name, "values": msg.get("values", {}), "result": msg.get("result", True)}
+        if caller_id is not None:
+            reply["id"] = caller_id
+        caller.send(encode(reply))
+
+    def fragment(self, msg: dict) -> None:
+        _check_fields(msg, (("id", (str, int)), ("data", str), ("num", int), ("total", int)))
+        total, num = msg["total"], msg["num"]
+        if not 0 <= num < total:
+            raise ProtocolError(f"fragment num {num} is outside 0..{total - 1}")
+        parts = self._fragments.setdefault(msg["id"], {})
+        parts[num] = msg["data"]
+        if len(parts) == total:
+            del self._fragments[msg["id"]]
+            text = "".join(parts[i] for i in range(total))
+            try:
+                message = json.loads(text)
+            except ValueError:
+                raise ProtocolError(f"the {total} fragments of {msg['id']!r} do not join into JSON") from None
+            self.dispatch(message)
