@@ -343,9 +343,10 @@ class VirtualTurtleBot:
             v, w = _truncate(v, p.command_step), _truncate(w, p.command_step)
         v = min(max(v, -p.max_linear_mps), p.max_linear_mps)
         w = min(max(w, -p.max_angular_radps), p.max_angular_radps)
-        if p.max_wheel_mps:
-            # r phi_l = v - L w,  r phi_r = v + L w, each limited alone: a large v + w loses curvature
-            v_left, v_right = (min(max(x, -p.max_wheel_mps), p.max_wheel_mps) for x in unicycle_to_wheels(v, w))
+        # r phi_l = v - L w,  r phi_r = v + L w, each limited alone: a large v + w loses curvature
+        wheels = unicycle_to_wheels(v, w)
+        if p.max_wheel_mps and max(abs(wheels[0]), abs(wheels[1])) > p.max_wheel_mps:
+            v_left, v_right = (min(max(x, -p.max_wheel_mps), p.max_wheel_mps) for x in wheels)
             v, w = wheels_to_unicycle(v_left, v_right)
         with self._lock:
             self._robot.drive(float(v), float(w))
