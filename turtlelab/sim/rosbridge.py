@@ -18,7 +18,8 @@ module follows the reference server (rosbridge_suite) where a client can tell:
 * ``publish`` without ``advertise`` publishes on an existing topic; a topic nobody has
   advertised is an error ("Cannot infer topic type"); a type that conflicts with the
   topic's is an error; a given ``header`` without ``stamp`` is stamped now;
-* NaN and +-inf in outgoing messages are JSON ``null``.
+* NaN and +-inf in outgoing messages are JSON ``null``;
+* relative names resolve in the root namespace (roslib asks for ``rosapi/topic_type``).
 
 Not implemented (logged as unsupported): ``compression`` other than "none" and
 ``fragment_size`` on outgoing messages. Incoming ``fragment`` messages are reassembled.
@@ -39,7 +40,7 @@ from typing import Any
 
 from .messages import MESSAGES, SERVICES, MessageError, canonical_type, jsonable, populate, populate_service_args, time_msg, wire_type
 
-__all__ = ["Graph", "Session", "ProtocolError", "MAX_BUFFER_CHARS"]
+__all__ = ["Graph", "Session", "ProtocolError", "MAX_BUFFER_CHARS", "resolve_name", "encode"]
 
 MAX_BUFFER_CHARS = 1 << 20  # unparsable input beyond this is dropped rather than kept
 _DECODER = json.JSONDecoder()
@@ -47,6 +48,11 @@ _DECODER = json.JSONDecoder()
 
 class ProtocolError(ValueError):
     """A message the protocol rejects; logged on the server, as rosbridge does."""
+
+
+def resolve_name(name: str) -> str:
+    """A graph name resolved in the root namespace, as ROS does: "rosapi/topics" is "/rosapi/topics"."""
+    return name if name.startswith("/") else "/" + name
 
 
 def encode(message: dict[str, Any]) -> str:
@@ -124,14 +130,14 @@ class Graph:
         return {"topics": names, "types": [wire_type(self.topics[n].type, self.ros2) for n in names]}
 
     def _rosapi_topic_type(self, request):
-        t = self.topics.get(request["topic"])
+        t = self.topics.get(resolve_name(request["topic"])) if request["topic"] else None
         return {"type": wire_type(t.type, self.ros2) if t else ""}
 
     def _rosapi_services(self, request):
         return {"services": sorted(self.services)}
 
     def _rosapi_service_type(self, request):
-        s = self.services.get(request["service"])
+        s = self.services.get(resolve_name(request["service"])) if request["service"] else None
         return {"type": wire_type(s.type, self.ros2, "srv") if s and s.type else ""}
 
     def forget(self, topic: _Topic) -> None:
@@ -316,6 +322,7 @@ class Session:
 
     def _topic_for(self, name: str, type_name: str | None) -> _Topic:
         graph = self.graph
+        name = resolve_name(name)
         existing = graph.topics.get(name)
         if type_name is None:
             if existing is None:
@@ -337,7 +344,7 @@ class Session:
 
     def unadvertise(self, msg: dict) -> None:
         _check_fields(msg, (("topic", str),))
-        topic = self.graph.topics.get(msg["topic"])
+        topic = self.graph.topics.get(resolve_name(msg["topic"]))
         if topic is not None and self in topic.publishers:
             topic.publishers.discard(self)
             self.graph.forget(topic)
@@ -370,7 +377,7 @@ class Session:
 
     def unsubscribe(self, msg: dict) -> None:
         _check_fields(msg, (("topic", str),))
-        topic = self.graph.topics.get(msg["topic"])
+        topic = self.graph.topics.get(resolve_name(msg["topic"]))
         subscription = topic.subscribers.get(self) if topic else None
         if subscription is None:
             return
@@ -398,6 +405,7 @@ class Session:
         name, cid = msg["service"], msg.get("id")
         if cid is None and "#" in name:  # the deprecated "/service#id" form
             name, cid = name.split("#", 1)
+        name = resolve_name(name.split("#", 1)[0])
         service = self.graph.services.get(name)
         if service is None:
             self._service_failure(msg["service"], cid, f"Service {name} does not exist")
@@ -420,7 +428,7 @@ class Session:
 
     def advertise_service(self, msg: dict) -> None:
         _check_fields(msg, (("service", str), ("type", str)))
-        name = msg["service"]
+        name = resolve_name(msg["service"])
         existing = self.graph.services.get(name)
         if existing is not None and existing.provider is None:
             raise ProtocolError(f"service {name} is served by the robot and cannot be advertised by a client")
@@ -433,9 +441,10 @@ class Session:
 
     def unadvertise_service(self, msg: dict) -> None:
         _check_fields(msg, (("service", str),))
-        service = self.graph.services.get(msg["service"])
+        name = resolve_name(msg["service"])
+        service = self.graph.services.get(name)
         if service is not None and service.provider is self:
-            del self.graph.services[msg["service"]]
+            del self.graph.services[name]
 
     def service_response(self, msg: dict) -> None:
         _check_fields(msg, (("service", str),), (("result", bool),))
