@@ -139,11 +139,12 @@ def test_subscribe_delivers_odom_and_scan_at_their_rates(serve, client):
     odom = [m for m in messages if m.get("topic") == "/odom"]
     scans = [m for m in messages if m.get("topic") == "/scan"]
     assert all(m["op"] == "publish" and set(m) == {"op", "topic", "msg"} for m in odom + scans)
-    assert 14 <= len(odom) <= 22  # 20 Hz on ROS 2
-    assert 3 <= len(scans) <= 6  # the LDS-01 turns at 5 Hz
-    stamps = [m["msg"]["header"]["stamp"]["sec"] + 1e-9 * m["msg"]["header"]["stamp"]["nanosec"] for m in odom]
-    gaps = [b - a for a, b in zip(stamps, stamps[1:])]
-    assert gaps == pytest.approx([0.05] * len(gaps), abs=1e-5)
+    assert 8 <= len(odom) <= 22 and 2 <= len(scans) <= 6  # about 20 and 5 in a second of wall time
+    # the rates themselves, in ROS time: /odom at 20 Hz on ROS 2, the LDS-01 turning at 5 Hz
+    for messages_on, period_s in ((odom, 0.05), (scans, 0.2)):
+        stamps = [m["msg"]["header"]["stamp"]["sec"] + 1e-9 * m["msg"]["header"]["stamp"]["nanosec"] for m in messages_on]
+        gaps = [b - a for a, b in zip(stamps, stamps[1:])]
+        assert gaps == pytest.approx([period_s] * len(gaps), abs=1e-5)
     assert abs(stamps[-1] - time.time()) < 1.0  # ROS time tracks the wall clock
 
 
