@@ -391,10 +391,10 @@ class VirtualTurtleBot:
     def _due(self, topic: str, rate_hz: float) -> bool:
         """True once per period of ``rate_hz``, and only if someone listens."""
         period = 1.0 / rate_hz
-        next_s = self._next_due.get(topic, 0.0)
-        if self._sim_s + 1e-9 < next_s:
+        if self._sim_s + 1e-9 < self._next_due.get(topic, period):
             return False
-        self._next_due[topic] = max(next_s + period, self._sim_s)
+        # the next multiple of the period: evenly spaced stamps, also after time jumped
+        self._next_due[topic] = (math.floor(self._sim_s / period + 1e-9) + 1) * period
         return self._graph.has_subscribers(topic)
 
     def _step(self, dt_s: float) -> None:
