@@ -22,7 +22,7 @@ import numpy as np
 from ._validate import positive_float
 from .contract import Event, Robot
 from .kinematics import unicycle_to_wheels
-from .readings import Odometry
+from .readings import Imu, Odometry
 from .scan import Scan
 
 __all__ = ["Observation", "KeptScan", "Trace", "run"]
@@ -104,7 +104,7 @@ class Trace:
 
 
 class Observation:
-    """What a controller sees at one step: time, odometry, the scan (read on first use)."""
+    """What a controller sees at one step: time, odometry, the scan and the IMU (read on first use)."""
 
     def __init__(self, robot: Robot, trace: Trace, t_s: float, odometry: Odometry):
         self._robot = robot
@@ -112,6 +112,7 @@ class Observation:
         self.t_s = t_s
         self.odometry = odometry
         self._scan: Scan | None = None
+        self._imu: Imu | None = None
 
     @property
     def pose(self) -> np.ndarray:
@@ -123,6 +124,13 @@ class Observation:
         if self._scan is None:
             self._scan = self._robot.scan()
         return self._scan
+
+    @property
+    def imu(self) -> Imu:
+        """The IMU reading (read on first use)."""
+        if self._imu is None:
+            self._imu = self._robot.imu()
+        return self._imu
 
     def keep_scan(self, label: str = "") -> Scan:
         """Keep the current scan in the trace, with the poses it was taken at."""

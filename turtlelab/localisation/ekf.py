@@ -1,0 +1,318 @@
+"""An extended Kalman filter for the Burger's pose, on filterpy's ``ExtendedKalmanFilter``.
+
+Predict (one step, u = [d, dtheta] from odometry increments or a commanded (v, w) dt):
+
+    x = f(x, u)                     the exact arc (models.motion_model)
+    P = F P F^T + Q,  Q = V M V^T   F, V the motion Jacobians, M the noise of u
+
+Update (for each measurement z with model h and Jacobian H):
+
+    y = z - h(x)                    angles wrapped (filterpy's ``residual`` hook)
+    S = H P H^T + R,  K = P H^T S^-1
+    x = x + K y,  P = (I - K H) P (I - K H)^T + K R K^T   (filterpy's Joseph form)
+
+Measurements: range and bearing to the known posts, found in each new scan and paired
+with the map by nearest neighbour inside a Mahalanobis gate; and optionally the IMU yaw.
+It reads only what every backend provides (odometry, imu, scan) plus the map, so the
+same filter runs in the simulator and on the robot.
+
+Used as a ``turtlelab.run`` estimator, the filter is called once per control step with
+the observation and the command just sent::
+
+    ekf = Ekf(world.start_pose, LandmarkMap.from_world(world))
+    trace = run(robot, controller, estimator=ekf)      # trace.estimate, and ekf.history
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from .._validate import finite_float, nonnegative_float, pose_array, positive_float
+from ..errors import ConfigError, unknown_name_error
+from ..frames import wrap_angle
+from ..scan import Scan
+from ._filterpy import ExtendedKalmanFilter
+from .consistency import chi2_quantile
+from .landmarks import Detections, LandmarkMap, Match, associate, detect_landmarks
+from .models import (
+    arc_from_poses,
+    landmark_jacobian,
+    landmark_measurement,
+    motion_jacobians,
+    motion_model,
+    residual_angle,
+    residual_range_bearing,
+    yaw_jacobian,
+    yaw_measurement,
+)
+
+__all__ = ["EkfNoise", "Ekf", "EkfHistory", "MOTION_SOURCES"]
+
+MOTION_SOURCES = ("odometry", "command")
+
+
+@dataclass(frozen=True)
+class EkfNoise:
+    """The filter's noise model (its Q and R), all standard deviations, every field >= 0.
+
+    Motion, per step with u = [d, dtheta]  (M = diag(sigma_d^2, sigma_dtheta^2)):
+      sigma_d      = distance_fraction * |d| + distance_floor_m
+      sigma_dtheta = turn_fraction * |dtheta| + heading_per_m * |d| + heading_drift_radps * dt
+    Measurements (R):
+      range_sigma_m, bearing_sigma_rad   a post's range and bearing
+      yaw_sigma_rad                      the IMU yaw
+    gate_probability: a detection pairs with a landmark when its d^2 lies inside this
+    share of the chi-square distribution with 2 degrees of freedom.
+    initial_sigma: the starting pose's uncertainty [m, m, rad].
+    """
+
+    distance_fraction: float = 0.04
+    distance_floor_m: float = 0.001
+    turn_fraction: float = 0.05
+    heading_per_m: float = 0.02
+    heading_drift_radps: float = 0.003
+    range_sigma_m: float = 0.03
+    bearing_sigma_rad: float = 0.03
+    yaw_sigma_rad: float = 0.05
+    gate_probability: float = 0.99
+    initial_sigma: tuple[float, float, float] = (0.02, 0.02, 0.02)
+
+    def __post_init__(self):
+        for f in fields(self):
+            if f.name in ("initial_sigma", "gate_probability"):
+                continue
+            nonnegative_float(f.name, getattr(self, f.name))
+        for name in ("range_sigma_m", "bearing_sigma_rad", "yaw_sigma_rad"):
+            positive_float(name, getattr(self, name))
+        p = finite_float("gate_probability", self.gate_probability)
+        if not 0.0 < p < 1.0:
+            raise ConfigError(f"gate_probability must lie in (0, 1), got {self.gate_probability!r}")
+        sigma = np.array(self.initial_sigma, dtype=float).reshape(-1)
+        if sigma.shape != (3,) or not np.all(np.isfinite(sigma) & (sigma > 0.0)):
+            raise ConfigError(f"initial_sigma must be 3 finite numbers > 0 [m, m, rad], got {self.initial_sigma!r}")
+
+    @classmethod
+    def for_commands(cls, **changes) -> EkfNoise:
+        """Defaults for motion="command": the wheels' calibration errors then bend the path
+        unseen (0.5 % radius error turns a straight run by about 0.007 rad/s), so the
+        heading and distance noise are larger than for gyro-aided odometry."""
+        return cls(**{"distance_fraction": 0.05, "heading_per_m": 0.1, **changes})
+
+    def motion_covariance(self, d_m: float, dtheta_rad: float, dt_s: float) -> np.ndarray:
+        """M (2, 2): the covariance of u = [d, dtheta] for one step."""
+        sigma_d = self.distance_fraction * abs(d_m) + self.distance_floor_m
+        sigma_dtheta = self.turn_fraction * abs(dtheta_rad) + self.heading_per_m * abs(d_m) + self.heading_drift_radps * dt_s
+        return np.diag([sigma_d**2, sigma_dtheta**2])
+
+    @property
+    def R_landmark(self) -> np.ndarray:
+        """R (2, 2) of a range-bearing measurement."""
+        return np.diag([self.range_sigma_m**2, self.bearing_sigma_rad**2])
+
+    @property
+    def R_yaw(self) -> np.ndarray:
+        """R (1, 1) of the IMU yaw."""
+        return np.array([[self.yaw_sigma_rad**2]])
+
+
+class _ArcEKF(ExtendedKalmanFilter):
+    """filterpy's EKF with the exact-arc motion model (the documented way: override predict_x)."""
+
+    def predict_x(self, u=0):
+        # x = f(x, u), not the linearised F x + B u
+        self.x = motion_model(self.x, u[0], u[1])
+
+
+class EkfHistory:
+    """What the filter did each time it was called: arrays with one row per call.
+
+    ``t_s`` (n,), ``x`` (n, 3) posterior pose, ``P`` (n, 3, 3) posterior covariance,
+    ``n_landmarks`` (n,) posts used in the update (0 when no new scan).
+    """
+
+    def __init__(self):
+        self._t, self._x, self._P, self._n = [], [], [], []
+
+    def append(self, t_s: float, x: np.ndarray, P: np.ndarray, n_landmarks: int) -> None:
+        self._t.append(t_s)
+        self._x.append(np.array(x, dtype=float))
+        self._P.append(np.array(P, dtype=float))
+        self._n.append(n_landmarks)
+
+    def __len__(self) -> int:
+        return len(self._t)
+
+    t_s = property(lambda self: np.array(self._t, dtype=float))
+    x = property(lambda self: np.array(self._x, dtype=float).reshape(-1, 3))
+    P = property(lambda self: np.array(self._P, dtype=float).reshape(-1, 3, 3))
+    n_landmarks = property(lambda self: np.array(self._n, dtype=int))
+
+    @property
+    def sigma(self) -> np.ndarray:
+        """(n, 3) standard deviations sqrt(diag P) [m, m, rad]."""
+        return np.sqrt(np.einsum("nii->ni", self.P))
+
+
+class Ekf:
+    """EKF localisation of a Burger against a known map of posts.
+
+    start_pose: the initial pose [x, y, theta] in the map's frame (W)
+    landmarks: the posts (``LandmarkMap``; ``LandmarkMap.from_world(world)`` for a sim world)
+    noise: the filter's Q and R (``EkfNoise``)
+    motion: "odometry" (increments of the robot's odometry pose) or "command" (the (v, w) sent)
+    use_imu: update with the IMU yaw. The Burger's odometry already turns by the gyro,
+        so with motion="odometry" the yaw adds no independent information; it is meant for
+        motion="command", where the heading otherwise comes from the commands alone.
+    detection_radius_m: post radius the detector fits (default: the median radius of the map)
+    """
+
+    def __init__(
+        self,
+        start_pose,
+        landmarks: LandmarkMap | None,
+        noise: EkfNoise = EkfNoise(),
+        *,
+        motion: str = "odometry",
+        use_imu: bool = False,
+        detection_radius_m: float | None = None,
+    ):
+        if landmarks is not None and not isinstance(landmarks, LandmarkMap):
+            raise ConfigError(f"landmarks must be a LandmarkMap or None, got {type(landmarks).__name__}")
+        if not isinstance(noise, EkfNoise):
+            raise ConfigError(f"noise must be an EkfNoise, got {noise!r}")
+        if motion not in MOTION_SOURCES:
+            raise unknown_name_error("motion source", motion, MOTION_SOURCES)
+        if not isinstance(use_imu, bool):
+            raise ConfigError(f"use_imu must be True or False, got {use_imu!r}")
+        self.landmarks = landmarks
+        self.noise = noise
+        self.motion = motion
+        self.use_imu = use_imu
+        if detection_radius_m is None:
+            detection_radius_m = float(np.median(landmarks.radii_m)) if landmarks is not None else 0.05
+        self.detection_radius_m = positive_float("detection_radius_m", detection_radius_m)
+        self.gate = chi2_quantile(noise.gate_probability, 2)
+
+        self._filter = _ArcEKF(dim_x=3, dim_z=2)
+        pose = pose_array("start_pose", start_pose)
+        pose[2] = wrap_angle(pose[2])
+        self._filter.x = pose
+        self._filter.P = np.diag(np.square(noise.initial_sigma))
+        self.history = EkfHistory()
+        self.last_detections: Detections | None = None
+        self.last_matches: list[Match] = []
+        # what the estimator hook remembers between calls
+        self._last_odometry_pose: np.ndarray | None = None
+        self._last_command: tuple[float, float] = (0.0, 0.0)
+        self._last_t_s: float | None = None
+        self._last_scan_stamp_s = -math.inf
+        self._yaw_offset_rad: float | None = None
+
+    # ----- the state ---------------------------------------------------------------------------
+    @property
+    def x(self) -> np.ndarray:
+        """The pose estimate [x, y, theta] (a copy)."""
+        return np.array(self._filter.x, dtype=float)
+
+    @property
+    def P(self) -> np.ndarray:
+        """Its covariance (3, 3) (a copy)."""
+        return np.array(self._filter.P, dtype=float)
+
+    # ----- predict -----------------------------------------------------------------------------
+    def predict(self, d_m: float, dtheta_rad: float, dt_s: float = 0.0) -> None:
+        """Predict over one arc of length ``d_m`` turning by ``dtheta_rad``, taking ``dt_s`` seconds."""
+        d = finite_float("d_m", d_m)
+        dtheta = finite_float("dtheta_rad", dtheta_rad)
+        dt = nonnegative_float("dt_s", dt_s)
+        F, V = motion_jacobians(self._filter.x, d, dtheta)
+        # Q = V M V^T: the noise of u = [d, dtheta] carried into the state
+        self._filter.F = F
+        self._filter.Q = V @ self.noise.motion_covariance(d, dtheta, dt) @ V.T
+        self._filter.predict(u=(d, dtheta))
+        self._filter.x[2] = wrap_angle(self._filter.x[2])
+
+    def predict_odometry(self, pose_before, pose_after, dt_s: float = 0.0) -> None:
+        """Predict with the odometry increment between two odometry poses (any odometry frame)."""
+        d, dtheta = arc_from_poses(pose_array("pose_before", pose_before), pose_array("pose_after", pose_after))
+        self.predict(d, dtheta, dt_s)
+
+    def predict_command(self, v_mps: float, w_radps: float, dt_s: float) -> None:
+        """Predict with the command (v, w) held for ``dt_s``:  d = v dt,  dtheta = w dt."""
+        dt = nonnegative_float("dt_s", dt_s)
+        self.predict(finite_float("v_mps", v_mps) * dt, finite_float("w_radps", w_radps) * dt, dt)
+
+    # ----- update ------------------------------------------------------------------------------
+    def update_landmark(self, z, landmark_W, sensor_offset_R=(0.0, 0.0)) -> None:
+        """Update with one range-bearing measurement ``z`` = [r, b] of the post at ``landmark_W``."""
+        z = np.asarray(z, dtype=float).reshape(2)
+        args = (np.asarray(landmark_W, dtype=float), sensor_offset_R)
+        self._filter.update(
+            z,
+            HJacobian=landmark_jacobian,
+            Hx=landmark_measurement,
+            R=self.noise.R_landmark,
+            args=args,
+            hx_args=args,
+            residual=residual_range_bearing,
+        )
+        self._filter.x[2] = wrap_angle(self._filter.x[2])
+
+    def update_scan(self, scan: Scan) -> list[Match]:
+        """Find posts in ``scan``, pair them with the map, and update with every pair."""
+        if self.landmarks is None:
+            return []
+        detections = detect_landmarks(scan, self.detection_radius_m)
+        offset = tuple(scan.sensor_offset_m)
+        matches = associate(self._filter.x, self._filter.P, detections, self.landmarks, self.noise.R_landmark, self.gate, offset)
+        for match in matches:
+            self.update_landmark(detections.z[match.detection], self.landmarks.positions_W[match.landmark], offset)
+        self.last_detections, self.last_matches = detections, matches
+        return matches
+
+    def update_yaw(self, yaw_rad: float) -> None:
+        """Update with an IMU yaw. The first call fixes the IMU's offset to the map: yaw_offset = theta - yaw."""
+        yaw = finite_float("yaw_rad", yaw_rad)
+        if self._yaw_offset_rad is None:
+            self._yaw_offset_rad = wrap_angle(self._filter.x[2] - yaw)
+            return
+        self._filter.update(
+            np.array([yaw]),
+            HJacobian=yaw_jacobian,
+            Hx=yaw_measurement,
+            R=self.noise.R_yaw,
+            args=(self._yaw_offset_rad,),
+            hx_args=(self._yaw_offset_rad,),
+            residual=residual_angle,
+        )
+        self._filter.x[2] = wrap_angle(self._filter.x[2])
+
+    # ----- the run() estimator hook ----------------------------------------------------------------
+    def __call__(self, obs, sent) -> np.ndarray:
+        """One control step: predict to now, update with a new scan (and the IMU), return the pose.
+
+        ``sent`` is the command just sent; it drives the *next* prediction when motion="command".
+        A scan is used once (by its stamp); it is applied at the current time.
+        """
+        t = float(obs.t_s)
+        if self._last_t_s is not None:
+            dt = max(0.0, t - self._last_t_s)
+            if self.motion == "odometry":
+                self.predict_odometry(self._last_odometry_pose, obs.odometry.pose, dt)
+            else:
+                self.predict_command(*self._last_command, dt)
+        n_used = 0
+        scan = obs.scan
+        if self.landmarks is not None and scan.stamp_s > self._last_scan_stamp_s:
+            self._last_scan_stamp_s = scan.stamp_s
+            n_used = len(self.update_scan(scan))
+        if self.use_imu:
+            self.update_yaw(obs.imu.yaw_rad)
+        self._last_t_s = t
+        self._last_odometry_pose = np.array(obs.odometry.pose, dtype=float)
+        self._last_command = (float(sent[0]), float(sent[1]))
+        self.history.append(t, self._filter.x, self._filter.P, n_used)
+        return self.x
