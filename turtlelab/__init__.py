@@ -79,10 +79,12 @@ __all__ = [
     # submodules loaded on first use
     "sim",
     "plotting",
+    "localisation",
 ]
 
-# Heavy or backend-specific parts load on first attribute access (turtlelab.sim, turtlelab.plotting).
-_LAZY_SUBMODULES = {"sim", "plotting", "robot"}
+# Heavy or backend-specific parts load on first attribute access (turtlelab.sim, turtlelab.plotting,
+# turtlelab.localisation, which imports filterpy and scipy).
+_LAZY_SUBMODULES = {"sim", "plotting", "robot", "localisation"}
 
 
 def __getattr__(name: str):
