@@ -407,3 +407,34 @@ def test_filterpy_mahalanobis_is_fresh_after_an_update():
 def test_bad_inputs_raise_config_errors_that_name_the_argument(make, message):
     with pytest.raises(ConfigError, match=message):
         make()
+
+
+# ----- figures --------------------------------------------------------------------------------------------------
+
+
+def test_covariance_ellipse_axes_follow_the_eigenvectors():
+    from turtlelab.localisation.plotting import covariance_ellipse
+
+    c, s = math.cos(0.6), math.sin(0.6)
+    R = np.array([[c, -s], [s, c]])
+    ellipse = covariance_ellipse([1.0, 2.0], R @ np.diag([0.09, 0.01]) @ R.T, probability=0.95)
+    k = math.sqrt(-2.0 * math.log(0.05))  # sqrt(chi2_2(0.95))
+    assert ellipse.width == pytest.approx(2 * 0.3 * k) and ellipse.height == pytest.approx(2 * 0.1 * k)
+    assert math.radians(ellipse.angle) % math.pi == pytest.approx(0.6)
+
+
+def test_localisation_figures_draw(square_run):
+    from matplotlib.figure import Figure
+
+    from turtlelab.localisation.plotting import plot_errors, plot_localisation, plot_nees
+
+    trace, ekf = square_run
+    figure = Figure()
+    ax = plot_localisation(trace, ekf.history, figure.add_subplot(3, 2, 1))
+    from matplotlib.patches import Ellipse
+
+    n_ellipses = sum(type(p) is Ellipse for p in ax.patches)  # the posts are Circles, a subclass
+    assert n_ellipses == pytest.approx(trace.duration_s / 2.0, abs=2)
+    plot_errors(trace, ekf.history, [figure.add_subplot(3, 2, i) for i in (2, 4, 6)])
+    nees_ax = plot_nees(trace, ekf.history, figure.add_subplot(3, 2, 3))
+    assert len(nees_ax.lines) == 3
