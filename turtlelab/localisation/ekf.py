@@ -69,13 +69,13 @@ class EkfNoise:
     initial_sigma: the starting pose's uncertainty [m, m, rad].
     """
 
-    distance_fraction: float = 0.04
+    distance_fraction: float = 0.02
     distance_floor_m: float = 0.001
-    turn_fraction: float = 0.05
+    turn_fraction: float = 0.03
     heading_per_m: float = 0.02
     heading_drift_radps: float = 0.003
-    range_sigma_m: float = 0.03
-    bearing_sigma_rad: float = 0.03
+    range_sigma_m: float = 0.015
+    bearing_sigma_rad: float = 0.01
     yaw_sigma_rad: float = 0.05
     gate_probability: float = 0.99
     initial_sigma: tuple[float, float, float] = (0.02, 0.02, 0.02)

@@ -3,7 +3,7 @@
 Detection works on what any LiDAR driver provides (a ``Scan``):
 
 1. Split the valid returns into clusters of neighbouring beams: a new cluster starts where
-   the range jumps by more than ``max_jump_m`` or a beam is missing.
+   a beam is missing or the range jumps by more than max(``max_jump_m``, ``jump_fraction`` * range).
 2. Keep the clusters that look like a post: no wider than the post's diameter (plus a
    tolerance) and standing in front of what is beside them (a wall cut short by an
    occluding post is *behind* its neighbour, so it is dropped).
@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import positive_float
+from .._validate import nonnegative_float, positive_float
 from ..errors import ConfigError
 from ..frames import wrap_angle
 from ..scan import Scan
@@ -83,18 +83,20 @@ class Detections:
         return np.column_stack([self.ranges_m * np.cos(self.bearings_rad), self.ranges_m * np.sin(self.bearings_rad)])
 
 
-def _clusters(ranges: np.ndarray, valid: np.ndarray, max_jump_m: float, wraps: bool) -> list[np.ndarray]:
-    """Runs of neighbouring valid beams whose ranges step by at most ``max_jump_m``, as index arrays."""
+def _clusters(ranges: np.ndarray, valid: np.ndarray, max_jump_m: float, jump_fraction: float, wraps: bool) -> list[np.ndarray]:
+    """Runs of neighbouring valid beams whose ranges step by at most max(max_jump_m, jump_fraction * range)."""
     n = ranges.size
     idx = np.flatnonzero(valid)
     if idx.size == 0:
         return []
     # a break between consecutive valid beams: a missing beam or a range jump
-    breaks = (np.diff(idx) > 1) | (np.abs(np.diff(ranges[idx])) > max_jump_m)
+    # the allowed step grows with the range, as the LiDAR's noise does (+-5 % beyond 0.5 m on the LDS-01)
+    allowed = np.maximum(max_jump_m, jump_fraction * np.minimum(ranges[idx][1:], ranges[idx][:-1]))
+    breaks = (np.diff(idx) > 1) | (np.abs(np.diff(ranges[idx])) > allowed)
     runs = np.split(idx, np.flatnonzero(breaks) + 1)
     # a full revolution closes on itself: the last run continues into the first
     if wraps and len(runs) > 1 and runs[0][0] == 0 and runs[-1][-1] == n - 1:
-        if abs(ranges[0] - ranges[n - 1]) <= max_jump_m:
+        if abs(ranges[0] - ranges[n - 1]) <= max(max_jump_m, jump_fraction * min(ranges[0], ranges[n - 1])):
             runs = [np.concatenate([runs[-1], runs[0]])] + runs[1:-1]
     return runs
 
@@ -122,18 +124,25 @@ def detect_landmarks(
     radius_m: float = 0.05,
     *,
     max_jump_m: float = 0.10,
+    jump_fraction: float = 0.10,
     width_tolerance_m: float = 0.04,
+    min_points: int = 2,
 ) -> Detections:
     """Posts of radius ``radius_m`` in ``scan``: centres as range [m] and bearing [rad] from the sensor.
 
     A cluster counts as a post when the chord between its end points is at most
-    2 r + ``width_tolerance_m`` and the beams beside it (if valid) are farther away.
+    2 r + ``width_tolerance_m``, the beams beside it (if valid) are farther away, and it
+    holds at least ``min_points`` beams and half of the 2 asin(r / range) / increment beams
+    a whole post at its range would return (fewer: a fragment of a wall, cut by noise).
     """
     if not isinstance(scan, Scan):
         raise ConfigError(f"scan must be a turtlelab.Scan, got {type(scan).__name__}")
     radius_m = positive_float("radius_m", radius_m)
     max_jump_m = positive_float("max_jump_m", max_jump_m)
+    jump_fraction = nonnegative_float("jump_fraction", jump_fraction)
     width_tolerance_m = positive_float("width_tolerance_m", width_tolerance_m)
+    if isinstance(min_points, bool) or not isinstance(min_points, (int, np.integer)) or min_points < 1:
+        raise ConfigError(f"min_points must be a positive integer, got {min_points!r}")
 
     ranges = scan.ranges_m
     valid = scan.valid
@@ -142,8 +151,11 @@ def detect_landmarks(
     wraps = abs(abs(n * scan.angle_increment_rad) - 2.0 * np.pi) < 0.5 * abs(scan.angle_increment_rad)
 
     found_r, found_b, found_n = [], [], []
-    for run in _clusters(ranges, valid, max_jump_m, wraps):
+    for run in _clusters(ranges, valid, max_jump_m, jump_fraction, wraps):
         r, a = ranges[run], angles[run]
+        expected_beams = 2.0 * np.arcsin(min(1.0, radius_m / r.min())) / abs(scan.angle_increment_rad)
+        if run.size < max(min_points, 0.5 * expected_beams):
+            continue
         points = np.column_stack([r * np.cos(a), r * np.sin(a)])
         if np.linalg.norm(points[-1] - points[0]) > 2.0 * radius_m + width_tolerance_m:
             continue
