@@ -1,0 +1,243 @@
+"""SLAM without a known map: scan-to-map matching with odometry as the prior.
+
+For each new scan k, taken while odometry read o_k:
+
+1. Predict with odometry: the motion since the last scan, measured in the odometry frame,
+   applied to the last corrected pose,
+       x_k^- = x_{k-1} (+) (o_{k-1}^-1 (+) o_k)
+2. Correct by matching the scan against the map built so far (point-to-line ICP from
+   x_k^-); keep the match only if enough points paired up and it moved the pose by no
+   more than a plausible correction, else keep x_k^- (dead reckoning for that scan).
+3. Insert the scan into the occupancy grid at x_k.
+
+The map's first scan fixes the map frame at the first odometry pose. The target of the
+match is the map itself: in each occupied cell, the mean of the returns that fell into
+it (sub-cell accurate, unlike the cell centres), with normals from neighbouring cells.
+
+This is the front end of every 2D LiDAR SLAM (Hector SLAM, Cartographer's local SLAM);
+without loop closure the error still grows, only far slower than odometry's.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import nonnegative_float, pose_array, positive_float
+from ..errors import ConfigError
+from ..frames import compose, relative_pose, wrap_angle
+from ..scan import Scan
+from ..spec import LDS01, LidarSpec
+from .grid import OccupancyGrid
+from .icp import IcpResult, LineTarget, icp
+
+__all__ = ["ScanMatchingSlam", "SlamStep"]
+
+
+@dataclass(frozen=True)
+class SlamStep:
+    """What one scan did: the poses before and after matching, and the match."""
+
+    stamp_s: float
+    odometry_pose: np.ndarray  # o_k, odometry at the scan's time
+    prior_pose: np.ndarray  # x_k^-, odometry's prediction
+    pose: np.ndarray  # x_k, the pose the scan was inserted at
+    match: IcpResult | None  # None for the first scan or when the map was too sparse
+    accepted: bool  # the match corrected the pose
+    inserted: bool  # the scan went into the map
+
+
+class ScanMatchingSlam:
+    """Build ``grid`` from scans while correcting the odometry pose by scan-to-map ICP.
+
+    grid: the (empty) OccupancyGrid to build
+    max_distance_m: pairing distance of the ICP
+    min_matches: fewest paired points for a match to count
+    max_correction_m, max_correction_rad: the largest correction of the odometry prior
+        accepted per scan; larger ones are taken as false matches and dropped
+    lidar: the LiDAR's noise model; each point of a scan is weighted by 1 / sigma^2 with
+        sigma^2 = sigma_range(r)^2 + map_sigma_m^2 (far returns are noisier: +-5 % beyond 0.5 m)
+    max_match_range_m: returns further away than this are not matched (but still mapped)
+    normal_neighbours: points per neighbourhood for the map's normals
+    odometry_sigma_m, odometry_sigma_rad, odometry_drift: how far odometry is trusted
+        between two scans that are d metres and dtheta radians apart:
+            sigma_xy = odometry_sigma_m + odometry_drift d,
+            sigma_theta = odometry_sigma_rad + odometry_drift |dtheta|
+        the prior's information is diag(1/sigma_xy^2, 1/sigma_xy^2, 1/sigma_theta^2)
+    insert_distance_m, insert_angle_rad: a scan is inserted into the map only once the
+        robot has moved this far, or turned this much, since the last inserted scan
+        (every scan is matched). Inserting a standing robot's every scan would let the
+        map follow the small errors of each match, a random walk.
+    match: False builds the map from the odometry poses alone (the baseline)
+
+    Use ``update(scan, odometry_pose)`` directly, or pass the object as the ``estimator`` of
+    ``turtlelab.run``: it then reads each new scan and the odometry and records its pose.
+    """
+
+    def __init__(
+        self,
+        grid: OccupancyGrid,
+        *,
+        max_distance_m: float = 0.15,
+        min_matches: int = 40,
+        max_correction_m: float = 0.15,
+        max_correction_rad: float = 0.2,
+        lidar: LidarSpec = LDS01,
+        map_sigma_m: float = 0.01,
+        max_match_range_m: float = 3.5,
+        normal_neighbours: int = 10,
+        odometry_sigma_m: float = 0.01,
+        odometry_sigma_rad: float = 0.005,
+        odometry_drift: float = 0.1,
+        insert_distance_m: float = 0.1,
+        insert_angle_rad: float = 0.2,
+        match: bool = True,
+    ):
+        if not isinstance(grid, OccupancyGrid):
+            raise ConfigError(f"grid must be a turtlelab.mapping.OccupancyGrid, got {type(grid).__name__}")
+        if not (isinstance(min_matches, int) and min_matches >= 3):
+            raise ConfigError(f"min_matches must be an integer >= 3, got {min_matches!r}")
+        self.grid = grid
+        self.max_distance_m = positive_float("max_distance_m", max_distance_m)
+        self.min_matches = min_matches
+        self.max_correction_m = nonnegative_float("max_correction_m", max_correction_m)
+        self.max_correction_rad = nonnegative_float("max_correction_rad", max_correction_rad)
+        if not isinstance(lidar, LidarSpec):
+            raise ConfigError(f"lidar must be a turtlelab.LidarSpec, got {type(lidar).__name__}")
+        self.lidar = lidar
+        self.map_sigma_m = positive_float("map_sigma_m", map_sigma_m)
+        self.max_match_range_m = positive_float("max_match_range_m", max_match_range_m)
+        self.normal_neighbours = normal_neighbours
+        self.odometry_sigma_m = positive_float("odometry_sigma_m", odometry_sigma_m)
+        self.odometry_sigma_rad = positive_float("odometry_sigma_rad", odometry_sigma_rad)
+        self.odometry_drift = nonnegative_float("odometry_drift", odometry_drift)
+        self.insert_distance_m = nonnegative_float("insert_distance_m", insert_distance_m)
+        self.insert_angle_rad = nonnegative_float("insert_angle_rad", insert_angle_rad)
+        self._last_insert: np.ndarray | None = None
+        self.match = bool(match)
+        self.steps: list[SlamStep] = []
+        ny, nx = grid.shape
+        self._hit_sum = np.zeros((ny * nx, 2))  # sum of the returns that fell in each cell
+        self._hit_count = np.zeros(ny * nx)
+        self._odometry_history: deque[tuple[float, np.ndarray]] = deque(maxlen=32)
+        self._last_stamp = -np.inf
+
+    # ----- the estimate -------------------------------------------------------------------------
+    @property
+    def poses(self) -> np.ndarray:
+        """(k, 3) the pose each scan was inserted at."""
+        return np.array([s.pose for s in self.steps]).reshape(-1, 3)
+
+    @property
+    def odometry_poses(self) -> np.ndarray:
+        """(k, 3) the odometry pose at each scan."""
+        return np.array([s.odometry_pose for s in self.steps]).reshape(-1, 3)
+
+    @property
+    def acceptance(self) -> float:
+        """Share of matched scans whose correction was accepted."""
+        tried = [s for s in self.steps if s.match is not None]
+        return float(np.mean([s.accepted for s in tried])) if tried else float("nan")
+
+    def estimate(self, odometry_pose_WR) -> np.ndarray:
+        """The corrected pose now: the last scan's pose moved on by odometry since then."""
+        odometry_pose_WR = pose_array("odometry_pose_WR", odometry_pose_WR)
+        if not self.steps:
+            return odometry_pose_WR.copy()
+        last = self.steps[-1]
+        return compose(last.pose, relative_pose(last.odometry_pose, odometry_pose_WR))
+
+    # ----- one scan -----------------------------------------------------------------------------
+    def update(self, scan: Scan, odometry_pose_WR, stamp_s: float | None = None) -> np.ndarray:
+        """Match ``scan`` (taken at odometry pose ``odometry_pose_WR``), insert it, return its pose."""
+        if not isinstance(scan, Scan):
+            raise ConfigError(f"scan must be a turtlelab.Scan, got {type(scan).__name__}")
+        odometry = pose_array("odometry_pose_WR", odometry_pose_WR)
+        prior = self.estimate(odometry)
+        # x_k^- = x_{k-1} (+) (o_{k-1}^-1 (+) o_k)
+        match, accepted, pose = None, False, prior
+        ranges_m = scan.ranges_m[scan.valid]
+        near = ranges_m <= self.max_match_range_m
+        points_R = scan.points_robot()[near]
+        if self.steps and self.match:
+            target = self._target()
+            if target is not None:
+                # sigma_i^2 = sigma_range(r_i)^2 + sigma_map^2
+                sigma = np.hypot(self.lidar.range_sigma_m(ranges_m[near]), self.map_sigma_m)
+                match = icp(points_R, target, prior, max_distance_m=self.max_distance_m, sigma_m=sigma,
+                            prior_information=self._prior_information(odometry))
+                correction = match.pose_WR - prior
+                accepted = (
+                    match.n_matched >= self.min_matches
+                    and np.hypot(correction[0], correction[1]) <= self.max_correction_m
+                    and abs(wrap_angle(correction[2])) <= self.max_correction_rad
+                )
+                if accepted:
+                    pose = match.pose_WR
+        inserted = self._due_for_insertion(pose)
+        if inserted:
+            self._insert(scan, pose)
+        stamp = float(scan.stamp_s if stamp_s is None else stamp_s)
+        self.steps.append(SlamStep(stamp, odometry, prior, pose.copy(), match, accepted, inserted))
+        return pose.copy()
+
+    def _prior_information(self, odometry_pose_WR) -> np.ndarray:
+        """Omega = diag(1/sigma_xy^2, 1/sigma_xy^2, 1/sigma_theta^2) of the odometry step since the last scan."""
+        step = relative_pose(self.steps[-1].odometry_pose, odometry_pose_WR)
+        # sigma_xy = sigma_0 + k d,   sigma_theta = sigma_0,theta + k |dtheta|
+        sigma_xy = self.odometry_sigma_m + self.odometry_drift * float(np.hypot(step[0], step[1]))
+        sigma_theta = self.odometry_sigma_rad + self.odometry_drift * abs(float(step[2]))
+        return np.diag([sigma_xy**-2, sigma_xy**-2, sigma_theta**-2])
+
+    def _due_for_insertion(self, pose_WR) -> bool:
+        if self._last_insert is None:
+            return True
+        moved = relative_pose(self._last_insert, pose_WR)
+        return bool(np.hypot(moved[0], moved[1]) >= self.insert_distance_m or abs(moved[2]) >= self.insert_angle_rad)
+
+    def _insert(self, scan: Scan, pose_WR) -> None:
+        self._last_insert = np.array(pose_WR, dtype=float)
+        self.grid.update(scan, pose_WR)
+        hits_W = scan.points_world(pose_WR)
+        ix, iy = self.grid.cell_of(hits_W)
+        inside = self.grid.inside(ix, iy)
+        flat = iy[inside] * self.grid.shape[1] + ix[inside]
+        np.add.at(self._hit_sum, flat, hits_W[inside])
+        np.add.at(self._hit_count, flat, 1.0)
+
+    def _target(self) -> LineTarget | None:
+        """The map as match target: the mean return in each occupied cell, with normals."""
+        cells = np.flatnonzero((self.grid.log_odds.reshape(-1) > 0.0) & (self._hit_count > 0))
+        if cells.size < self.min_matches:
+            return None
+        points = self._hit_sum[cells] / self._hit_count[cells, None]
+        target = LineTarget(points, k=self.normal_neighbours)
+        return target if len(target) >= self.min_matches else None
+
+    # ----- as the estimator of turtlelab.run ------------------------------------------------------
+    def __call__(self, obs, sent=None) -> np.ndarray:
+        """``run(..., estimator=slam)``: insert each new scan, return the pose estimate now."""
+        odometry = obs.odometry
+        self._odometry_history.append((float(odometry.stamp_s), np.asarray(odometry.pose, dtype=float)))
+        scan = obs.scan
+        if scan.stamp_s > self._last_stamp + 1e-9:
+            at_scan = self._odometry_at(scan.stamp_s)
+            if at_scan is not None:
+                self.update(scan, at_scan)
+                self._last_stamp = scan.stamp_s
+        return self.estimate(odometry.pose)
+
+    def _odometry_at(self, stamp_s: float) -> np.ndarray | None:
+        """Odometry interpolated at ``stamp_s`` from the recent readings (None if too old)."""
+        times = np.array([t for t, _ in self._odometry_history])
+        poses = np.array([p for _, p in self._odometry_history])
+        if stamp_s < times[0] - 1e-9 or stamp_s > times[-1] + 1e-9:
+            return None if stamp_s < times[0] - 1e-9 else poses[-1].copy()
+        k = int(np.searchsorted(times, stamp_s - 1e-9))
+        if k == 0 or abs(times[k] - stamp_s) < 1e-9:
+            return poses[k].copy()
+        a = (stamp_s - times[k - 1]) / (times[k] - times[k - 1])
+        step = relative_pose(poses[k - 1], poses[k])
+        return compose(poses[k - 1], a * step)
