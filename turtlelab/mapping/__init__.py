@@ -17,7 +17,7 @@ from .icp import IcpResult, LineTarget, icp
 from .mapfile import load_map, save_map
 from .quality import MapQuality, distance_to_world_m, map_quality, wall_cells
 from .raytrace import traverse_cells
-from .slam import ScanMatchingSlam, SlamStep
+from .slam import ScanMatchingSlam, SlamStep, odometry_map
 
 __all__ = [
     "OccupancyGrid",
@@ -31,6 +31,7 @@ __all__ = [
     "icp",
     "ScanMatchingSlam",
     "SlamStep",
+    "odometry_map",
     "save_map",
     "load_map",
     "MapQuality",

@@ -44,6 +44,7 @@ class SlamStep:
     odometry_pose: np.ndarray  # o_k, odometry at the scan's time
     prior_pose: np.ndarray  # x_k^-, odometry's prediction
     pose: np.ndarray  # x_k, the pose the scan was inserted at
+    scan: Scan
     match: IcpResult | None  # None for the first scan or when the map was too sparse
     accepted: bool  # the match corrected the pose
     inserted: bool  # the scan went into the map
@@ -116,6 +117,7 @@ class ScanMatchingSlam:
         self.insert_distance_m = nonnegative_float("insert_distance_m", insert_distance_m)
         self.insert_angle_rad = nonnegative_float("insert_angle_rad", insert_angle_rad)
         self._last_insert: np.ndarray | None = None
+        self._target_cache: LineTarget | None = None  # rebuilt only when the map changes
         self.match = bool(match)
         self.steps: list[SlamStep] = []
         ny, nx = grid.shape
@@ -180,7 +182,7 @@ class ScanMatchingSlam:
         if inserted:
             self._insert(scan, pose)
         stamp = float(scan.stamp_s if stamp_s is None else stamp_s)
-        self.steps.append(SlamStep(stamp, odometry, prior, pose.copy(), match, accepted, inserted))
+        self.steps.append(SlamStep(stamp, odometry, prior, pose.copy(), scan, match, accepted, inserted))
         return pose.copy()
 
     def _prior_information(self, odometry_pose_WR) -> np.ndarray:
@@ -199,6 +201,7 @@ class ScanMatchingSlam:
 
     def _insert(self, scan: Scan, pose_WR) -> None:
         self._last_insert = np.array(pose_WR, dtype=float)
+        self._target_cache = None
         self.grid.update(scan, pose_WR)
         hits_W = scan.points_world(pose_WR)
         ix, iy = self.grid.cell_of(hits_W)
@@ -209,12 +212,17 @@ class ScanMatchingSlam:
 
     def _target(self) -> LineTarget | None:
         """The map as match target: the mean return in each occupied cell, with normals."""
+        if self._target_cache is not None:
+            return self._target_cache
         cells = np.flatnonzero((self.grid.log_odds.reshape(-1) > 0.0) & (self._hit_count > 0))
         if cells.size < self.min_matches:
             return None
         points = self._hit_sum[cells] / self._hit_count[cells, None]
         target = LineTarget(points, k=self.normal_neighbours)
-        return target if len(target) >= self.min_matches else None
+        if len(target) < self.min_matches:
+            return None
+        self._target_cache = target
+        return target
 
     # ----- as the estimator of turtlelab.run ------------------------------------------------------
     def __call__(self, obs, sent=None) -> np.ndarray:
@@ -241,3 +249,16 @@ class ScanMatchingSlam:
         a = (stamp_s - times[k - 1]) / (times[k] - times[k - 1])
         step = relative_pose(poses[k - 1], poses[k])
         return compose(poses[k - 1], a * step)
+
+
+def odometry_map(steps, grid: OccupancyGrid, **options) -> ScanMatchingSlam:
+    """The baseline: the same scans inserted at their odometry poses, without matching.
+
+    ``steps`` are a ScanMatchingSlam's ``steps``; the insertion policy is the same (pass the
+    same ``options``), so the two maps differ only in the poses. Returns the replayed SLAM
+    object, whose ``grid`` is the odometry map.
+    """
+    baseline = ScanMatchingSlam(grid, match=False, **options)
+    for step in steps:
+        baseline.update(step.scan, step.odometry_pose, stamp_s=step.stamp_s)
+    return baseline
