@@ -88,11 +88,12 @@ __all__ = [
     "sim",
     "plotting",
     "localisation",
+    "mapping",
 ]
 
 # Heavy or backend-specific parts load on first attribute access (turtlelab.sim, turtlelab.plotting,
 # turtlelab.localisation, which imports filterpy and scipy).
-_LAZY_SUBMODULES = {"sim", "plotting", "robot", "localisation"}
+_LAZY_SUBMODULES = {"sim", "plotting", "robot", "localisation", "mapping"}
 
 
 def __getattr__(name: str):
