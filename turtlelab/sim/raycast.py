@@ -4,7 +4,7 @@ A ray o + t d (|d| = 1, t >= 0) meets the segment p + u e (0 <= u <= 1) where
     o + t d = p + u e   =>   t = (q x e) / (d x e),   u = (q x d) / (d x e),   q = p - o,
 with a x b = a_x b_y - a_y b_x. It meets the circle |x - c| = r where
     t^2 + 2 (f.d) t + |f|^2 - r^2 = 0,   f = o - c,
-taking the nearest root t >= 0. Every (ray, shape) pair is one entry of an (n, S) array.
+taking the nearest root t >= 0. Every (shape, ray) pair is one entry of an (S, n) array.
 """
 
 from __future__ import annotations
@@ -19,34 +19,35 @@ def cast_rays(origin_W, angles_W, segments: np.ndarray, circles: np.ndarray) -> 
 
     ``segments`` is (S, 2, 2), ``circles`` is (C, 3) rows [cx, cy, r]. Rays that hit nothing
     get +inf.
+
+    The arrays are laid out (shape, ray): each row holds one shape against every ray, so the
+    nearest hit is an element-wise minimum down the rows. A pair that is parallel (d x e = 0)
+    gives u = +-inf or NaN and fails 0 <= u <= 1; a ray that misses a circle gives a NaN
+    root and fails t >= 0; neither needs a test of its own.
     """
     ox, oy = float(origin_W[0]), float(origin_W[1])
-    dx = np.cos(angles_W)[:, None]
-    dy = np.sin(angles_W)[:, None]
-    nearest = np.full(dx.shape[0], np.inf)
+    angles = np.asarray(angles_W, dtype=float)
+    dx, dy = np.cos(angles), np.sin(angles)  # (n,) unit directions d
+    nearest = np.full(angles.shape, np.inf)
 
-    if len(segments):
-        px, py = segments[:, 0, 0] - ox, segments[:, 0, 1] - oy  # q = p - o
-        ex, ey = segments[:, 1, 0] - segments[:, 0, 0], segments[:, 1, 1] - segments[:, 0, 1]
-        denom = dx * ey - dy * ex  # d x e, (n, S)
-        t_num = px * ey - py * ex  # q x e, (S,) - the same for every ray
-        u_num = px * dy - py * dx  # q x d, (n, S)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = t_num / denom
-            u = u_num / denom
-        hit = (denom != 0.0) & (t >= 0.0) & (u >= 0.0) & (u <= 1.0)
-        nearest = np.minimum(nearest, np.where(hit, t, np.inf).min(axis=1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if len(segments):
+            q = segments[:, 0] - (ox, oy)  # q = p - o, (S, 2)
+            e = segments[:, 1] - segments[:, 0]
+            qx, qy, ex, ey = q[:, 0:1], q[:, 1:2], e[:, 0:1], e[:, 1:2]  # (S, 1) columns
+            denom = ey * dx - ex * dy  # d x e, (S, n)
+            t = (qx * ey - qy * ex) / denom  # t = (q x e) / (d x e)
+            u = (qx * dy - qy * dx) / denom  # u = (q x d) / (d x e)
+            hit = (t >= 0.0) & (u >= 0.0) & (u <= 1.0)
+            nearest = np.where(hit, t, np.inf).min(axis=0)
 
-    if len(circles):
-        fx, fy = ox - circles[:, 0], oy - circles[:, 1]
-        b = fx * dx + fy * dy  # f . d, (n, C)
-        c = fx * fx + fy * fy - circles[:, 2] ** 2  # |f|^2 - r^2, (C,)
-        disc = b * b - c
-        with np.errstate(invalid="ignore"):
-            root = np.sqrt(disc)
-        t_near, t_far = -b - root, -b + root
-        t = np.where(t_near >= 0.0, t_near, t_far)  # from inside a circle, the far root
-        hit = (disc >= 0.0) & (t >= 0.0)
-        nearest = np.minimum(nearest, np.where(hit, t, np.inf).min(axis=1))
+        if len(circles):
+            fx, fy = ox - circles[:, 0:1], oy - circles[:, 1:2]  # f = o - c, (C, 1)
+            b = fx * dx + fy * dy  # f . d, (C, n)
+            c = fx * fx + fy * fy - circles[:, 2:3] ** 2  # |f|^2 - r^2, (C, 1)
+            root = np.sqrt(b * b - c)  # NaN where the ray's line misses the circle
+            t_near = -b - root
+            t = np.where(t_near >= 0.0, t_near, -b + root)  # from inside a circle, the far root
+            nearest = np.minimum(nearest, np.where(t >= 0.0, t, np.inf).min(axis=0))
 
     return nearest
