@@ -17,8 +17,6 @@ Ratios are ir-sim's time over turtlelab's ``SimRobot`` scan (or kernel over kern
 from __future__ import annotations
 
 import argparse
-import contextlib
-import io
 import itertools
 import platform
 
@@ -56,10 +54,10 @@ def main(argv=None) -> None:
     origins = [robot_to_world(offset, p) for p in poses]
     angles = [p[2] + lidar.beam_angles_rad for p in poses]
 
-    with contextlib.redirect_stdout(io.StringIO()):  # ir-sim prints its matplotlib backend attempts on import
-        import irsim
-        from irsim.lib.algorithm.ray_casting_2d import cast_rays as irsim_cast_rays
     env = irsim_world.make_env(world, poses[0])
+    import irsim
+    from irsim.lib.algorithm.ray_casting_2d import cast_rays as irsim_cast_rays
+
     lidar_irsim = env.robot.sensors[0]
     states = [p.reshape(3, 1).copy() for p in poses]
 

@@ -18,6 +18,8 @@ to half a degree, which changes no cost.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import math
 import tempfile
 from pathlib import Path
@@ -41,8 +43,12 @@ def scene(
     spec: RobotSpec = BURGER,
     lidar: LidarSpec = LDS01,
     limits: Limits = LAB_LIMITS,
+    with_lidar: bool = True,
 ) -> dict:
-    """The ir-sim scene (a dict ready for yaml.safe_dump) equivalent to ``world`` with a Burger at ``start_pose``."""
+    """The ir-sim scene (a dict ready for yaml.safe_dump) equivalent to ``world`` with a Burger at ``start_pose``.
+
+    ``with_lidar=False`` leaves the LiDAR off the robot (ir-sim casts every sensor on every step).
+    """
     obstacles = []
     for wall in world.walls:
         obstacles.append({"shape": {"name": "linestring", "vertices": [_xy(wall.start), _xy(wall.end)]}, "state": [0.0, 0.0, 0.0]})
@@ -67,7 +73,7 @@ def scene(
         "state": _xy(start_pose),
         "vel_min": [-limits.max_linear_mps, -limits.max_angular_radps],
         "vel_max": [limits.max_linear_mps, limits.max_angular_radps],
-        "sensors": [
+        "sensors": [] if not with_lidar else [
             {
                 "name": "lidar2d",
                 "range_min": float(lidar.range_min_m),
@@ -95,13 +101,14 @@ def scene(
     }
 
 
-def make_env(world: World, start_pose, *, step_time_s: float = 0.1, seed: int = 0, directory: Path | None = None):
+def make_env(world: World, start_pose, *, step_time_s: float = 0.1, with_lidar: bool = True, seed: int = 0, directory: Path | None = None):
     """A headless ir-sim environment (no figure, no window, no keyboard) of ``world``."""
-    import irsim
+    with contextlib.redirect_stdout(io.StringIO()):  # ir-sim prints its matplotlib backend attempts on import
+        import irsim
 
     folder = Path(directory) if directory is not None else Path(tempfile.mkdtemp(prefix="irsim_scene_"))
-    path = folder / f"{world.name}.yaml"
-    path.write_text(yaml.safe_dump(scene(world, start_pose, step_time_s=step_time_s)), encoding="utf-8")
+    path = folder / f"{world.name}{'' if with_lidar else '_no_lidar'}.yaml"
+    path.write_text(yaml.safe_dump(scene(world, start_pose, step_time_s=step_time_s, with_lidar=with_lidar)), encoding="utf-8")
     return irsim.make(str(path), headless=True, log_level="WARNING", seed=seed)
 
 

@@ -39,12 +39,12 @@ def spread(values: list[float]) -> tuple[float, float]:
 
 
 def report(samples: dict[str, list[float]], *, unit: str, scale: float, baseline: str | None = None) -> str:
-    """A table: median and quartiles per case, and each case's ratio to ``baseline`` (a peer's time / ours)."""
-    lines = [f"{'case':<44} {'median':>10} {'q1..q3':>21}" + ("   ratio" if baseline else "")]
+    """A table: median, quartiles and best sample per case, and each median's ratio to ``baseline``."""
+    lines = [f"{'case':<44} {'median':>11} {'q1..q3':>21} {'best':>10}" + ("   ratio" if baseline else "")]
     base = median(samples[baseline]) if baseline else None
     for name, values in samples.items():
         q1, q3 = spread(values)
-        line = f"{name:<44} {median(values) * scale:>8.3f} {unit} {q1 * scale:>8.3f}..{q3 * scale:<8.3f}{unit}"
+        line = f"{name:<44} {median(values) * scale:>8.3f} {unit} {q1 * scale:>8.3f}..{q3 * scale:<8.3f}{unit} {min(values) * scale:>7.3f} {unit}"
         if base is not None:
             line += f"  {median(values) / base:6.1f}x"
         lines.append(line)
