@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -137,7 +138,7 @@ class RobotSpec:
         """(k, 2) footprint polygon in the robot frame [m]."""
         return np.array(self.footprint_m, dtype=float)
 
-    @property
+    @cached_property
     def bounding_radius_m(self) -> float:
         """Radius of the smallest origin-centred circle holding the footprint [m]."""
         return float(np.max(np.hypot(*self.footprint.T)))

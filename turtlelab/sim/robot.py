@@ -42,6 +42,7 @@ __all__ = ["SimRobot", "SUBSTEP_S"]
 
 SUBSTEP_S = 0.01  # internal integration step [s]
 _BISECTION_STEPS = 16  # contact found to within 2^-16 of one internal step
+_BOUND_SLACK_M = 1e-9  # a remembered clearance bound must beat the margin by this much to be trusted
 
 
 class SimRobot(Robot):
@@ -150,6 +151,7 @@ class SimRobot(Robot):
 
         poses = integrate_poses(self._pose_true, v_true * h, w_true * h)
         blocked_at = self._first_contact(poses, v_true, w_true, h)
+        self._clearance_moved(float(np.sum(np.abs(v_true))) * h)
         if blocked_at is not None:
             k, contact_pose = blocked_at
             poses[k:] = contact_pose
@@ -208,6 +210,7 @@ class SimRobot(Robot):
         self._encoder_twist = (0.0, 0.0)
         self._command = (0.0, 0.0)
         self._scan_pose, self._scan_stamp, self._scan = pose.copy(), self._t, None
+        self._clearance_known = None  # (world, lower bound [m] on the clearance of the true position)
 
     def _first_contact(self, poses, v_true, w_true, h):
         """(k, pose) of the first internal step that would touch anything, or None.
@@ -217,7 +220,7 @@ class SimRobot(Robot):
         """
         radius = self.spec.bounding_radius_m
         travel = float(np.sum(np.abs(v_true) * h + radius * np.abs(w_true) * h))
-        if not self._in_contact and clearance_m(self.world, self._pose_true[:2]) > radius + travel:
+        if not self._in_contact and self._clear_by_more_than(radius + travel):
             return None
         previous = self._pose_true
         for k, pose in enumerate(poses):
@@ -225,6 +228,28 @@ class SimRobot(Robot):
                 return k, self._bisect_contact(previous, v_true[k], w_true[k], h)
             previous = pose
         return None
+
+    def _clear_by_more_than(self, margin_m: float) -> bool:
+        """``clearance_m(world, true position) > margin_m``, computed only when a remembered bound falls short.
+
+        The clearance is a distance, so it changes no faster than the position: after the
+        robot drove arcs of total length s, it is at least the last computed value minus s
+        (``_clearance_moved``). When that bound beats the margin, the answer is True without
+        looking; otherwise the clearance is computed afresh, and the answer is exactly the
+        one the fresh value gives.
+        """
+        known = self._clearance_known
+        if known is not None and known[0] is self.world and known[1] > margin_m + _BOUND_SLACK_M:
+            return True
+        clearance = clearance_m(self.world, self._pose_true[:2])
+        self._clearance_known = (self.world, clearance)
+        return clearance > margin_m
+
+    def _clearance_moved(self, distance_m: float) -> None:
+        """The true position moved along arcs of total length ``distance_m``: lower the bound."""
+        if self._clearance_known is not None:
+            world, bound = self._clearance_known
+            self._clearance_known = (world, bound - distance_m)
 
     def _bisect_contact(self, free_pose, v, w, h) -> np.ndarray:
         """The last free pose along the arc from ``free_pose`` (free) to its end (touching)."""

@@ -1,0 +1,109 @@
+"""The broad phase that remembers a clearance bound changes no result of a seeded run.
+
+``SimRobot`` once computed the clearance to the world on every ``sleep``; now it keeps a
+lower bound (the last clearance minus the distance driven since) and computes afresh only
+when that bound falls short. The robot below is the first version, kept as the oracle:
+every pose, odometry reading, scan and event of a seeded run must agree bit for bit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from turtlelab.control import move_to
+from turtlelab.sim import SimRobot
+from turtlelab.sim.collision import clearance_m, footprint_collides
+
+
+class FirstSimRobot(SimRobot):
+    """SimRobot with the first broad phase: the clearance computed on every step."""
+
+    def _first_contact(self, poses, v_true, w_true, h):
+        radius = self.spec.bounding_radius_m
+        travel = float(np.sum(np.abs(v_true) * h + radius * np.abs(w_true) * h))
+        if not self._in_contact and clearance_m(self.world, self._pose_true[:2]) > radius + travel:
+            return None
+        previous = self._pose_true
+        for k, pose in enumerate(poses):
+            if footprint_collides(self.world, pose, self.spec):
+                return k, self._bisect_contact(previous, v_true[k], w_true[k], h)
+            previous = pose
+        return None
+
+
+def drive_to_each(robot, goals, steps_per_goal=150):
+    for goal in goals:
+        for _ in range(steps_per_goal):
+            cmd = move_to(goal, robot.odometry().pose)
+            if cmd.arrived:
+                break
+            robot.drive(cmd.v_mps, cmd.w_radps)
+            robot.sleep(0.1)
+            yield
+
+
+def scenario_loop(robot):
+    """Around the parking world's box and circle, reading the LiDAR at 5 Hz."""
+    yield from drive_to_each(robot, [(0.7, 0.45), (1.5, 0.45), (1.75, 1.2), (0.6, 1.2)])
+
+
+def scenario_crash(robot):
+    """Straight into the box, on into the wall, turning against it, then away; placed and reset on the way."""
+    robot.place((0.5, 0.22, 0.0))
+    for v, w, n in [(0.16, 0.0, 60), (0.16, 1.5, 20), (-0.16, 0.0, 10), (0.0, 2.5, 10), (0.16, -0.3, 80)]:
+        for _ in range(n):
+            robot.drive(v, w)
+            robot.sleep(0.1)
+            yield
+    robot.reset(seed=5)
+    robot.drive(0.16, 0.2)
+    for _ in range(30):
+        robot.sleep(0.05)
+        yield
+
+
+def record(robot_type, scenario, seed=2):
+    robot = robot_type("parking", seed=seed)
+    rows, scans, events = [], [], []
+    for k, _ in enumerate(scenario(robot)):
+        rows.append(np.concatenate([robot.true_pose(), robot.odometry().pose, [robot.imu().yaw_rad, robot.time()]]))
+        if k % 2 == 0:
+            scans.append(robot.scan().ranges_m.copy())
+        events += [(e.stamp_s, e.kind, repr(e.detail)) for e in robot.pop_events()]
+    return np.array(rows), np.array(scans), events
+
+
+@pytest.mark.parametrize("scenario", [scenario_loop, scenario_crash], ids=["loop", "crash"])
+def test_seeded_runs_repeat_bit_for_bit_with_the_first_broad_phase(scenario):
+    rows, scans, events = record(SimRobot, scenario)
+    rows_first, scans_first, events_first = record(FirstSimRobot, scenario)
+    assert rows.shape == rows_first.shape and len(rows) > 100
+    assert np.array_equal(rows.view(np.uint64), rows_first.view(np.uint64))
+    assert np.array_equal(scans.view(np.uint64), scans_first.view(np.uint64))
+    assert events == events_first
+    if scenario is scenario_crash:
+        assert any(kind == "collision" for _, kind, _ in events)  # the run did touch the box and the wall
+
+
+def test_the_bound_is_computed_afresh_when_it_falls_short(monkeypatch):
+    import turtlelab.sim.robot as sim_robot
+
+    calls = []
+    monkeypatch.setattr(sim_robot, "clearance_m", lambda world, p: calls.append(1) or clearance_m(world, p))
+    robot = SimRobot("parking", seed=1, noise=False)
+    robot.place((1.5, 0.8, 0.0))  # open floor: 0.529 m from the circle, the nearest shape
+    robot.drive(0.16, 0.0)
+    robot.sleep(0.1)
+    assert len(calls) == 1
+    robot.sleep(0.1)
+    assert len(calls) == 1  # 0.529 m - 0.016 m driven still beats the margin of about 0.165 m
+    for _ in range(30):
+        robot.sleep(0.1)
+    assert 1 < len(calls) < 31  # recomputed as the bound wore down, yet not on every step
+    before = len(calls)
+    robot.place((1.5, 0.8, 0.0))  # a jump: the bound is forgotten (and the robot stopped)
+    robot.drive(0.16, 0.0)
+    robot.sleep(0.1)
+    assert len(calls) == before + 1
+    assert robot._clearance_known[1] == pytest.approx(clearance_m(robot.world, (1.5, 0.8)) - 0.016, abs=1e-12)
