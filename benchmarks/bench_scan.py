@@ -10,6 +10,7 @@ Four cases, each cycling through the same 32 random free poses of the parking wo
 - ir-sim ``cast_rays``: its ray-casting kernel alone on the same beams (the circle is a 64-gon);
 - ir-sim ``Lidar2D.step``: what its LiDAR does every step (beam geometry, broad phase, casting).
 
+Then the same again in a crowded copy of the world: 10 more boxes, 51 segments in all.
 Before timing, both simulators cast every pose and their noise-free ranges are compared.
 Ratios are ir-sim's time over turtlelab's ``SimRobot`` scan (or kernel over kernel).
 """
@@ -17,6 +18,7 @@ Ratios are ir-sim's time over turtlelab's ``SimRobot`` scan (or kernel over kern
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import itertools
 import platform
 
@@ -25,7 +27,7 @@ import numpy as np
 import irsim_world
 import timing
 from turtlelab.frames import robot_to_world
-from turtlelab.sim import SimRobot, cast_rays
+from turtlelab.sim import Box, SimRobot, cast_rays, load_world
 from turtlelab.sim.collision import footprint_collides
 
 
@@ -41,14 +43,20 @@ def free_poses(world, spec, n: int, seed: int) -> np.ndarray:
     return np.array(poses)
 
 
-def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rounds", type=int, default=15, help="interleaved samples per case")
-    parser.add_argument("--calls", type=int, default=200, help="scans per sample")
-    args = parser.parse_args(argv)
+def crowded(world, n_boxes: int, seed: int):
+    """``world`` with ``n_boxes`` more 10 cm boxes strewn over it (4 segments each)."""
+    rng = np.random.default_rng(seed)
+    x_min, y_min, x_max, y_max = world.bounds
+    extra = tuple(
+        Box((float(rng.uniform(x_min + 0.1, x_max - 0.1)), float(rng.uniform(y_min + 0.1, y_max - 0.1))), (0.1, 0.1), float(rng.uniform(-np.pi, np.pi)))
+        for _ in range(n_boxes)
+    )
+    return dataclasses.replace(world, name=f"{world.name}_{n_boxes}_boxes", boxes=world.boxes + extra)
 
-    robot = SimRobot("parking", seed=1)  # realistic noise on: the scan a lab gets
-    world, lidar, spec = robot.world, robot.lidar, robot.spec
+
+def bench_world(world, args) -> None:
+    robot = SimRobot(world, seed=1)  # realistic noise on: the scan a lab gets
+    lidar, spec = robot.lidar, robot.spec
     poses = free_poses(world, spec, 32, seed=7)
     offset = np.asarray(spec.lidar_offset_m, dtype=float)
     origins = [robot_to_world(offset, p) for p in poses]
@@ -75,8 +83,9 @@ def main(argv=None) -> None:
         mask_mismatch += int(np.sum(ours_valid != scan["valid"]))
         geometry = lidar_irsim._world_geometry(state)
         irsim_inputs.append((geometry, lidar_irsim._get_detected_objects(geometry)))
-    print(f"ir-sim {irsim.__version__} vs turtlelab, {len(poses)} poses x {lidar.n_beams} beams, noise off:")
-    print(f"  largest range difference {worst_m * 1e3:.3f} mm (ir-sim's circle is a 64-gon), beams valid in one only: {mask_mismatch}")
+    print(f"\n== {world.name}: {len(world.segments)} segments + {len(world.circle_array)} circle; ir-sim {irsim.__version__}")
+    print(f"same geometry? {len(poses)} poses x {lidar.n_beams} beams, noise off: largest range difference "
+          f"{worst_m * 1e3:.3f} mm (ir-sim's circle is a 64-gon), beams valid in one only: {mask_mismatch}")
     assert worst_m < 1e-3, f"the two worlds differ: ranges differ by {worst_m} m"
     assert mask_mismatch <= len(poses), f"the two worlds differ: {mask_mismatch} beams valid in one simulator only"
 
@@ -92,12 +101,23 @@ def main(argv=None) -> None:
         "ir-sim cast_rays (kernel)": cycling(lambda i: irsim_cast_rays(*irsim_inputs[i], lidar_irsim.range_max)),
     }
     samples = timing.interleaved(cases, rounds=args.rounds, calls=args.calls)
-    print(f"\none scan, {len(world.segments)} segments + {len(world.circle_array)} circle; "
-          f"{args.rounds} interleaved samples x {args.calls} scans; {platform.python_version()}, numpy {np.__version__}")
+    print(f"one scan; {args.rounds} interleaved samples x {args.calls} scans; {platform.python_version()}, numpy {np.__version__}")
     print(timing.report(samples, unit="ms", scale=1e3, baseline="turtlelab SimRobot scan (noise on)"))
     med = {k: timing.median(v) for k, v in samples.items()}
-    print(f"\nratios (ir-sim / turtlelab): sensor {med['ir-sim Lidar2D.step'] / med['turtlelab SimRobot scan (noise on)']:.1f}x, "
+    print(f"ratios (ir-sim / turtlelab): sensor {med['ir-sim Lidar2D.step'] / med['turtlelab SimRobot scan (noise on)']:.1f}x, "
           f"kernel {med['ir-sim cast_rays (kernel)'] / med['turtlelab cast_rays (kernel)']:.1f}x")
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=15, help="interleaved samples per case")
+    parser.add_argument("--calls", type=int, default=200, help="scans per sample")
+    parser.add_argument("--boxes", type=int, default=10, help="boxes added for the second, crowded world (0: skip it)")
+    args = parser.parse_args(argv)
+    parking = load_world("parking")
+    bench_world(parking, args)
+    if args.boxes:
+        bench_world(crowded(parking, args.boxes, seed=3), args)
 
 
 if __name__ == "__main__":
