@@ -61,3 +61,19 @@ def test_k_theta_zero_never_turns_and_never_arrives(panel):
     v, w = speed_lines(panel)
     assert np.all(w == 0.0)
     assert not panel.result.events_of("arrived") and panel.result.events_of("timeout")
+
+
+def test_refresh_moves_the_lines_without_rebuilding_the_figure(panel):
+    axes_before = list(panel.figure.axes)
+    n_patches = len(panel.figure.axes[0].patches)
+    panel.sliders["k_theta"].value = 5.0
+    assert panel.figure.axes == axes_before  # the same axes, moved lines
+    assert len(panel.figure.axes[0].patches) == n_patches  # the old end pose was replaced, not added to
+    assert path_line(panel) == pytest.approx(panel.result.truth[:, :2])
+    v, _ = speed_lines(panel)
+    assert v == pytest.approx(panel.result.sent[:, 0])
+    # the dashed limit lines follow the limit sliders
+    panel.sliders["max_angular_radps"].value = 1.5
+    limits = panel.figure.axes[1].lines[2].get_ydata()
+    assert np.nanmax(limits) == pytest.approx(max(0.16, 1.5)) and np.nanmin(limits) == pytest.approx(-1.5)
+    assert panel.png().startswith(b"\x89PNG")

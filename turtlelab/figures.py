@@ -1,10 +1,13 @@
 """The labs' figures: a move_to run (path, speeds, wheel speeds) and the square (Figure 4).
 
 Each ``draw_*`` function fills a matplotlib ``Figure`` it is given (as
-:class:`turtlelab.widgets.TuningPanel` expects) and returns its axes.
+:class:`turtlelab.widgets.TuningPanel` expects). ``draw_move_to`` returns a ``refresh(trace)``
+that moves its lines to a new run, so a slider change skips building the figure again.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -30,6 +33,7 @@ def draw_move_to(trace, figure, *, goal_W=None, limits=None):
     ax_wheels = figure.add_subplot(grid[1, 1], sharex=ax_body)
 
     plot_trace(trace, ax_path)
+    end_pose_patches = list(ax_path.patches[-2:]) if np.isfinite(trace.truth).any() else []  # footprint, arrow
     if goal_W is not None:
         ax_path.plot(*goal_W, "*", ms=14, color="tab:green", label="goal")
     ax_path.legend(loc="upper right", fontsize="small")  # a fixed place: "best" costs a redraw's worth
@@ -54,17 +58,79 @@ def draw_move_to(trace, figure, *, goal_W=None, limits=None):
     ax_wheels.legend(loc="upper right", fontsize="small")
     for ax in (ax_path, ax_body, ax_wheels):
         ax.locator_params(nbins=5)  # fewer ticks, a faster redraw
-    return ax_path, ax_body, ax_wheels
+
+    path_lines = {line.get_label(): line for line in ax_path.lines}
+    v_line, w_line, body_limits = ax_body.lines[:3]
+    left_line, right_line, wheel_limits = ax_wheels.lines[:3]
+    collision_marks = [line for line in ax_path.lines if line.get_label() == "collision"]
+    _set_speed_axes(ax_body, ax_wheels, trace, limits)
+
+    def refresh(new_trace):
+        """Move every line to ``new_trace`` (same scenario, other gains or limits).
+
+        Returns the artists that changed, for the panel to draw over a cached background,
+        or None when the axes' ranges changed too and the whole figure must be drawn.
+        """
+        new_limits = getattr(new_trace, "limits", limits)
+        t = new_trace.t_s
+        path_lines["ground truth"].set_data(*new_trace.truth[:, :2].T)
+        path_lines["odometry"].set_data(*new_trace.odometry[:, :2].T)
+        for artist in end_pose_patches + collision_marks:  # what marked the last run's end
+            artist.remove()
+        plot_robot(new_trace.truth[-1], ax_path, color="tab:blue")
+        end_pose_patches[:] = ax_path.patches[-2:]
+        collision_marks[:] = [
+            ax_path.plot(*event.detail["pose"][:2], "o", mfc="none", mec="red", ms=12)[0]
+            for event in new_trace.events_of("collision")
+        ]
+        v_line.set_data(t, new_trace.sent[:, 0])
+        w_line.set_data(t, new_trace.sent[:, 1])
+        left_line.set_data(t, new_trace.wheels_mps[:, 0])
+        right_line.set_data(t, new_trace.wheels_mps[:, 1])
+        body_limits.set_data(*_limit_xy(t, (new_limits.max_linear_mps, new_limits.max_angular_radps, -new_limits.max_angular_radps)))
+        wheel_limits.set_data(*_limit_xy(t, (new_limits.max_wheel_mps, -new_limits.max_wheel_mps)))
+        ranges_changed = _set_speed_axes(ax_body, ax_wheels, new_trace, new_limits)
+        if ranges_changed:
+            return None
+        lines = [path_lines["ground truth"], path_lines["odometry"], v_line, w_line, body_limits, left_line, right_line, wheel_limits]
+        return lines + end_pose_patches + collision_marks
+
+    return refresh
+
+
+def _round_up(value: float, step: float) -> float:
+    return step * math.ceil(value / step - 1e-9)
+
+
+def _set_speed_axes(ax_body, ax_wheels, trace, limits) -> bool:
+    """Give the speed plots ranges rounded up to whole steps, so most slider changes keep them.
+
+    Returns True when a range changed.
+    """
+    duration = _round_up(max(float(trace.t_s[-1]) if len(trace) else 0.0, 1.0), 5.0)
+    body = _round_up(max(limits.max_angular_radps, limits.max_linear_mps, float(np.abs(trace.sent).max(initial=0.0))), 0.5)
+    wheel = _round_up(max(limits.max_wheel_mps, float(np.abs(trace.wheels_mps).max(initial=0.0))), 0.05)
+    wanted = ((0.0, duration), (-1.1 * body, 1.1 * body), (-1.1 * wheel, 1.1 * wheel))
+    current = (ax_body.get_xlim(), ax_body.get_ylim(), ax_wheels.get_ylim())
+    if np.allclose(wanted, current):
+        return False
+    ax_body.set_xlim(*wanted[0])  # shared with the wheel plot
+    ax_body.set_ylim(*wanted[1])
+    ax_wheels.set_ylim(*wanted[2])
+    return True
+
+
+def _limit_xy(t_s, levels) -> tuple[np.ndarray, np.ndarray]:
+    """x, y of dashed horizontal lines at ``levels`` over the run, NaN-separated in one artist."""
+    t0, t1 = (float(t_s[0]), float(t_s[-1])) if len(t_s) else (0.0, 0.0)
+    xs = np.array([[t0, t1, np.nan] for _ in levels]).ravel()
+    ys = np.array([[level, level, np.nan] for level in levels]).ravel()
+    return xs, ys
 
 
 def _limit_lines(ax, t_s, levels) -> None:
     """Dashed horizontal lines at ``levels`` over the run, as one artist (cheap to redraw)."""
-    if len(t_s) == 0:
-        return
-    t0, t1 = float(t_s[0]), float(t_s[-1])
-    xs = np.array([[t0, t1, np.nan] for _ in levels]).ravel()
-    ys = np.array([[level, level, np.nan] for level in levels]).ravel()
-    ax.plot(xs, ys, color="0.6", ls="--", lw=0.8)
+    ax.plot(*_limit_xy(t_s, levels), color="0.6", ls="--", lw=0.8)
 
 
 def draw_square(trace, results, figure):

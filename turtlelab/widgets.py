@@ -9,16 +9,22 @@ One mechanism for every lab::
     )
     panel            # shows the sliders above the figure in Jupyter
 
-Changing a slider calls ``simulate(**values)`` then ``draw(result, figure)``. It works
-headless too: ``panel.sliders["k_x"].value = 1.5`` re-runs at once and ``panel.result``
+Changing a slider calls ``simulate(**values)`` then redraws. If ``draw`` returns a function
+``refresh(result)``, later changes call that instead, to move the existing lines rather than
+build the figure again. If ``refresh`` also returns the artists it changed, the panel draws
+only those over a cached picture of everything else (blitting): most of a full redraw is
+laying out ticks and text, which a slider change then skips.
+It works headless too: ``panel.sliders["k_x"].value = 1.5`` re-runs at once and ``panel.result``
 holds the new result, which is how the tests drive it.
 """
 
 from __future__ import annotations
 
+import io
 from collections.abc import Callable
 from typing import Any
 
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from .errors import ConfigError
@@ -74,6 +80,10 @@ class TuningPanel:
         self.output = widgets.Output()
         self.result: Any = None
         self.runs = 0
+        self._refresh: Callable[[Any], Any] | None = None
+        self._canvas = FigureCanvasAgg(self.figure)
+        self._background = None  # the figure without its changing artists, for blitting
+        self._changing: list = []
         self.update()
 
     def values(self) -> dict[str, Any]:
@@ -84,16 +94,50 @@ class TuningPanel:
         """Re-run the simulation with the current values and redraw the figure."""
         self.result = self.simulate(**self.values())
         self.runs += 1
-        self.figure.clear()
-        self.draw(self.result, self.figure)
+        changed = None
+        if self._refresh is not None:
+            changed = self._refresh(self.result)
+        else:
+            self.figure.clear()
+            refresh = self.draw(self.result, self.figure)
+            self._refresh = refresh if callable(refresh) else None
+        self._render(changed)
         self._show()
 
-    def _show(self) -> None:
-        from IPython.display import clear_output, display
+    def _render(self, changed) -> None:
+        """Draw the figure: whole, or only the ``changed`` artists over the cached background."""
+        if not changed or len(changed) != len(self._changing):
+            self._background = None
+        if changed and self._background is None:
+            for artist in changed:
+                artist.set_visible(False)
+            self._canvas.draw()
+            self._background = self._canvas.copy_from_bbox(self.figure.bbox)
+            for artist in changed:
+                artist.set_visible(True)
+        if self._background is None:
+            self._canvas.draw()
+        else:
+            self._canvas.restore_region(self._background)
+            for artist in changed:
+                self.figure.draw_artist(artist)
+        self._changing = list(changed or [])
 
+    def png(self) -> bytes:
+        """The figure as last drawn, as PNG (what the panel shows)."""
+        from PIL import Image as PILImage
+
+        buffer = io.BytesIO()
+        PILImage.frombuffer("RGBA", self._canvas.get_width_height(), self._canvas.buffer_rgba()).save(buffer, "png", compress_level=1)
+        return buffer.getvalue()
+
+    def _show(self) -> None:
+        from IPython.display import Image, clear_output, display
+
+        # render once, at the figure's own size: the inline backend's tight bounding box would render twice
         with self.output:
             clear_output(wait=True)
-            display(self.figure)
+            display(Image(data=self.png(), format="png"))
 
     def _on_change(self, change) -> None:
         self.update()
