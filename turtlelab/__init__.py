@@ -17,7 +17,7 @@ import importlib
 
 from .backends import connect
 from .contract import ContractError, Event, Robot, RobotClosedError, check_robot
-from .control import Gains, MoveToCommand, move_to
+from .control import Gains, MoveToCommand, move_to, move_to_controller
 from .data import data_dir, data_path
 from .errors import BackendUnavailableError, ConfigError, MissingExtraError, TurtlelabError, WorldFileError
 from .frames import compose, inverse, relative_pose, robot_to_world, rotation, world_to_robot, wrap_angle
@@ -26,6 +26,7 @@ from .readings import Imu, Odometry
 from .run import Observation, Trace, run
 from .scan import Scan, SearchBox, closest_point, scan_offset
 from .spec import BURGER, LAB_LIMITS, LDS01, SPEC_LIMITS, LidarSpec, Limits, RobotSpec
+from .trajectory import WaypointFollower, WaypointResult, follow, polyline_waypoints, square_waypoints
 
 __version__ = "0.1.0"
 
@@ -69,6 +70,13 @@ __all__ = [
     "run",
     "Trace",
     "Observation",
+    "move_to_controller",
+    # trajectories
+    "square_waypoints",
+    "polyline_waypoints",
+    "WaypointFollower",
+    "WaypointResult",
+    "follow",
     # files
     "data_dir",
     "data_path",
@@ -83,10 +91,13 @@ __all__ = [
     # submodules loaded on first use
     "sim",
     "plotting",
+    "localisation",
+    "mapping",
 ]
 
-# Heavy or backend-specific parts load on first attribute access (turtlelab.sim, turtlelab.plotting).
-_LAZY_SUBMODULES = {"sim", "plotting", "robot"}
+# Heavy or backend-specific parts load on first attribute access (turtlelab.sim, turtlelab.plotting,
+# turtlelab.localisation, which imports filterpy and scipy).
+_LAZY_SUBMODULES = {"sim", "plotting", "robot", "localisation", "mapping"}
 
 
 def __getattr__(name: str):

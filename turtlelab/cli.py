@@ -2,6 +2,7 @@
 
     turtlelab demo square --out square.png      run a scenario in the simulator, write a figure
     turtlelab worlds                            list the shipped worlds
+    turtlelab serve --world parking             serve a world as a virtual TurtleBot3 (rosbridge, port 9090)
 
 Each subcommand is a function registered in ``COMMANDS``; ``main(argv)`` returns an exit code.
 """
@@ -35,6 +36,33 @@ def _worlds(args: argparse.Namespace) -> int:
     for name in world_names():
         print(f"{name:12s} {load_world(name).description}")
     return 0
+
+
+def _demo_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scenario", choices=["move_to", "square"], help="lab 02's move to a point, or lab 03's square")
+    parser.add_argument("--out", default=None, help="figure file (.png/.pdf/.svg); default turtlelab-demo-SCENARIO.png")
+    parser.add_argument("--seed", type=int, default=0, help="the simulator's seed (default 0)")
+    parser.add_argument("--gif", default=None, help="also write an animated GIF of the path to this file")
+
+
+@command("demo", "run a lab scenario in the simulator and write its figure", _demo_arguments)
+def _demo(args: argparse.Namespace) -> int:
+    from .demo import run_demo
+
+    print(run_demo(args.scenario, args.out or f"turtlelab-demo-{args.scenario}.png", seed=args.seed, gif=args.gif))
+    return 0
+
+def _serve_arguments(parser: argparse.ArgumentParser) -> None:
+    from .sim.server import add_serve_arguments
+
+    add_serve_arguments(parser)
+
+
+@command("serve", "serve a simulated world as a virtual TurtleBot3 over rosbridge", _serve_arguments)
+def _serve(args: argparse.Namespace) -> int:
+    from .sim.server import serve_command
+
+    return serve_command(args)
 
 
 def build_parser() -> argparse.ArgumentParser:
