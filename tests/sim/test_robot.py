@@ -258,3 +258,11 @@ def test_closed_robot_refuses_commands():
 def test_noise_settings_are_validated():
     with pytest.raises(ConfigError, match="wheel_slip must be >= 0, got -0.1"):
         SimNoise(wheel_slip=-0.1)
+
+
+def test_a_collision_after_place_is_a_new_event():
+    robot = perfect(start=(3.5, 2.0, 0.0))
+    run(robot, lambda obs: (0.16, 0.0), max_time_s=5.0)
+    robot.place((3.5, 2.0, 0.0))
+    trace = run(robot, lambda obs: (0.16, 0.0), max_time_s=5.0)
+    assert len(trace.events_of("collision")) == 1

@@ -99,7 +99,6 @@ class SimRobot(Robot):
         self._command = (0.0, 0.0)
         self._last_command = (0.0, 0.0)
         self._events.clear()
-        self._in_contact = False
         self._place(self._start)
 
     def place(self, pose) -> None:
@@ -211,6 +210,7 @@ class SimRobot(Robot):
         self._command = (0.0, 0.0)
         self._scan_pose, self._scan_stamp, self._scan = pose.copy(), self._t, None
         self._clearance_known = None  # (world, lower bound [m] on the clearance of the true position)
+        self._in_contact = False  # placed on free floor: the next contact is a new collision
 
     def _first_contact(self, poses, v_true, w_true, h):
         """(k, pose) of the first internal step that would touch anything, or None.
