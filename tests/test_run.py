@@ -88,3 +88,11 @@ def test_plots_draw_what_the_trace_holds():
     kept = trace.scans[0]
     plot_scan(kept.scan, kept.true_pose, ax)
     assert ax.lines[-1].get_xydata().shape == (kept.scan.valid.sum(), 2)
+
+
+def test_stop_on_collision_ends_the_run_at_the_first_touch():
+    robot = SimRobot("empty", seed=0, noise=False, start=(3.5, 2.0, 0.0))
+    trace = run(robot, lambda obs: (0.16, 0.0), max_time_s=20.0, stop_on_collision=True)
+    assert trace.events[-1].kind == "collision"
+    assert trace.duration_s < 4.0  # 0.45 m at 0.16 m/s, then it stops instead of pressing on
+    assert robot.last_command == (0.0, 0.0)

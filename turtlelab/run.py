@@ -162,12 +162,14 @@ def run(
     max_time_s: float = 60.0,
     estimator: Estimator | None = None,
     world=None,
+    stop_on_collision: bool = False,
 ) -> Trace:
     """Run ``controller`` on ``robot`` every ``dt_s`` until it returns None or ``max_time_s`` passes.
 
     The robot is stopped when the run ends, however it ends. ``estimator(obs, sent)``, if
     given, returns a pose estimate (3,) recorded each step. Ends with an event "done" or
-    "timeout".
+    "timeout"; with ``stop_on_collision``, also at the first collision (the run has failed
+    then, so a sweep need not push on to its timeout).
     """
     dt_s = positive_float("dt_s", dt_s)
     max_time_s = positive_float("max_time_s", max_time_s)
@@ -193,7 +195,10 @@ def run(
             wheels = unicycle_to_wheels(*sent, half_track)
             trace.record(t, (v, w), sent, wheels, odometry.pose, _NAN3 if truth is None else truth, estimate)
             robot.sleep(dt_s)
-            trace.events.extend(robot.pop_events())
+            events = robot.pop_events()
+            trace.events.extend(events)
+            if stop_on_collision and any(e.kind == "collision" for e in events):
+                break
     truth = robot.true_pose()
     trace.record(robot.time(), (0.0, 0.0), (0.0, 0.0), (0.0, 0.0), robot.odometry().pose, _NAN3 if truth is None else truth, _NAN3)
     return trace

@@ -159,13 +159,8 @@ def run_parking(
     parker = make_parker(method, nominal, bay=bay, box=box)
     robot = SimRobot(world, seed=seed, noise=noise)
 
-    def until_collision(obs):
-        # a touch already fails the park: end the run there rather than push on to the timeout
-        if obs._trace.events_of("collision"):
-            return None
-        return parker(obs)
-
-    trace = run(robot, until_collision, dt_s=0.1, max_time_s=max_time_s)
+    # a touch already fails the park: end the run there rather than push on to the timeout
+    trace = run(robot, parker, dt_s=0.1, max_time_s=max_time_s, stop_on_collision=True)
     desired = parker.path if isinstance(parker, ReportParker) else None
     return trace, judge_parking(trace, world, bay=bay, method=method, desired_path=desired), parker
 
