@@ -113,19 +113,11 @@ def main():
     for label, use_slam in (("drive only (odometry)", False), ("drive + SLAM", True)):
         robot = turtlelab.connect(world="parking", seed=1, noise=noise)
         slam = ScanMatchingSlam(OccupancyGrid.covering(robot.world.bounds, resolution_m))
-        todo = list(waypoints)
-
-        def controller(obs):
-            pose = slam(obs) if use_slam else obs.pose
-            while todo:
-                step = turtlelab.move_to(todo[0], pose, turtlelab.Gains(tolerance_m=0.06))
-                if not step.arrived:
-                    return step.v_mps, step.w_radps
-                todo.pop(0)
-            return None
-
+        follower = turtlelab.WaypointFollower(
+            waypoints, turtlelab.Gains(tolerance_m=0.06), pause_s=0.0, keep_scans=False, pose_of=slam if use_slam else None
+        )
         t0 = time.perf_counter()
-        trace = turtlelab.run(robot, controller, max_time_s=60)
+        trace = turtlelab.run(robot, follower, max_time_s=60)
         wall = time.perf_counter() - t0
         extra = f", {len(slam.steps)} scans at {1e3 * wall / max(len(slam.steps), 1):.1f} ms each (incl. the simulator)" if use_slam else ""
         print(f"{label:22s}: {trace.duration_s:5.1f} s simulated in {wall:5.2f} s, real-time factor {trace.duration_s / wall:5.1f}{extra}")

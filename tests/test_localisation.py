@@ -22,7 +22,6 @@ from turtlelab.localisation import (
     chi2_bounds,
     chi2_quantile,
     detect_landmarks,
-    drive_through,
     landmark_jacobian,
     landmark_measurement,
     motion_jacobians,
@@ -277,8 +276,9 @@ def run_square(seed, laps=2, motion="odometry", noise=None, use_imu=False):
     world = robot.world
     noise = noise if noise is not None else (EkfNoise() if motion == "odometry" else EkfNoise.for_commands())
     ekf = Ekf(world.start_pose, LandmarkMap.from_world(world), noise, motion=motion, use_imu=use_imu)
-    goals = [(name, world.goals[name].position) for name in "ABCD"] * laps
-    trace = turtlelab.run(robot, drive_through(goals), estimator=ekf, max_time_s=120)
+    corners = [world.goals[name].position for name in "ABCD"] * laps
+    follower = turtlelab.WaypointFollower(corners, labels="ABCD" * laps)
+    trace = turtlelab.run(robot, follower, estimator=ekf, max_time_s=follower.max_time_s)
     return trace, ekf
 
 
@@ -293,7 +293,7 @@ def square_run():
 
 def test_the_ekf_beats_odometry_on_the_square(square_run):
     trace, ekf = square_run
-    assert [e.detail["goal"] for e in trace.events_of("arrived")] == list("ABCD") * 2
+    assert [e.detail["label"] for e in trace.events_of("waypoint_reached")] == list("ABCD") * 2
     truth = trace.truth[:-1]
     ekf_rms = rms_position_error(trace.estimate[:-1], truth)
     odo_rms = rms_position_error(trace.odometry[:-1], truth)
@@ -328,8 +328,7 @@ def test_an_imu_run_keeps_the_heading():
 def test_without_landmarks_the_filter_follows_odometry_and_grows_uncertain():
     robot = turtlelab.connect(world="square", seed=2)
     ekf = Ekf(robot.world.start_pose, None)
-    goals = [robot.world.goals["A"].position]
-    trace = turtlelab.run(robot, drive_through(goals), estimator=ekf)
+    trace = turtlelab.run(robot, turtlelab.move_to_controller(robot.world.goals["A"].position), estimator=ekf)
     # odometry integrates 10 ms sub-steps; the filter takes each 0.1 s increment as one arc
     np.testing.assert_allclose(trace.estimate[:-1], trace.odometry[:-1], atol=5e-4)
     sigma = ekf.history.sigma
@@ -408,8 +407,6 @@ def test_filterpy_mahalanobis_is_fresh_after_an_update():
         (lambda: chi2_quantile(0.95, 0), "dof must be a positive integer, got 0"),
         (lambda: chi2_quantile(1.5, 3), r"probability must lie in \(0, 1\), got 1.5"),
         (lambda: nees(np.zeros((2, 3)), np.zeros((3, 3)), np.tile(np.eye(3), (2, 1, 1))), "one row per step, got 2, 3 and 2"),
-        (lambda: drive_through([]), "goals_W must hold at least one goal"),
-        (lambda: drive_through([(1.0, 2.0, 3.0)]), r"goals_W\[0\] must be a point"),
         (lambda: Ekf([0, 0, 0], None).predict(math.nan, 0.0), "d_m must be a finite number, got nan"),
         (lambda: Ekf([0, 0, 0], None).predict_command(0.1, 0.0, -0.1), "dt_s must be >= 0, got -0.1"),
     ],

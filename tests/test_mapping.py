@@ -187,19 +187,9 @@ def test_slam_beats_odometry_on_a_seeded_run():
     noise = SimNoise(wheel_radius_error=0.01, half_track_error=0.02, gyro_bias_radps=0.005)
     robot = turtlelab.connect(world="parking", seed=1, noise=noise)
     slam = ScanMatchingSlam(OccupancyGrid.covering(robot.world.bounds))
-    todo = list(WAYPOINTS)
-
-    def controller(obs):
-        pose = slam(obs)
-        while todo:
-            step = turtlelab.move_to(todo[0], pose, turtlelab.Gains(tolerance_m=0.06))
-            if not step.arrived:
-                return step.v_mps, step.w_radps
-            todo.pop(0)
-        return None
-
-    trace = turtlelab.run(robot, controller, max_time_s=30)
-    assert not trace.collided and not todo
+    follower = turtlelab.WaypointFollower(WAYPOINTS, turtlelab.Gains(tolerance_m=0.06), pause_s=0.0, keep_scans=False, pose_of=slam)
+    trace = turtlelab.run(robot, follower, max_time_s=30)
+    assert not trace.collided and follower.all_reached
     odometry = odometry_map(slam.steps, OccupancyGrid.covering(robot.world.bounds))
     truth = {round(t, 6): p for t, p in zip(trace.t_s, trace.truth)}
     slam_error = [np.hypot(*(s.pose[:2] - truth[round(s.stamp_s, 6)][:2])) for s in slam.steps]

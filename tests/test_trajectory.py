@@ -129,6 +129,47 @@ def test_steering_by_ground_truth_puts_the_truth_within_tolerance():
     assert max(r.true_error_m for r in follower.results) < 0.02
 
 
+class CountingPose:
+    """A stateful pose source: the odometry, shifted by a known offset, counting its calls per step."""
+
+    def __init__(self, offset=(0.0, 0.0, 0.0)):
+        self.offset = np.asarray(offset, dtype=float)
+        self.calls_s: list[float] = []
+
+    def __call__(self, obs):
+        self.calls_s.append(obs.t_s)
+        return obs.pose + self.offset
+
+
+@pytest.mark.parametrize("pause_s", [0.0, 0.5])
+def test_pose_of_is_read_once_per_control_step_standing_or_driving(pause_s):
+    # a scan-matching SLAM as pose_of must see every step once: not twice when a waypoint is
+    # passed and the next leg starts in the same step, and not zero times while standing
+    source = CountingPose()
+    robot, follower, trace = square_run(pause_s=pause_s, pose_of=source)
+    assert follower.all_reached
+    # one call per control step; the trace's last row is the step at which the follower ended the run
+    assert source.calls_s == trace.t_s.tolist()
+
+
+def test_the_follower_steers_by_the_pose_of_source():
+    # steering by "odometry shifted 5 cm along +y" ends each leg 5 cm off in the odometry itself
+    shift = (0.0, 0.05, 0.0)
+    robot, follower, trace = square_run(pose_of=CountingPose(shift))
+    assert follower.all_reached
+    for result in follower.results:
+        assert result.error_m < 0.02  # in the pose it steered by
+        true_goal_offset = result.true_pose_WR[:2] - result.goal_W  # noiseless: the truth is the odometry
+        assert np.hypot(*(true_goal_offset + shift[:2])) < 0.02
+
+
+def test_pose_of_returning_no_pose_is_a_config_error():
+    robot = SimRobot("square", noise=False)
+    follower = WaypointFollower([(1.5, 0.75)], pose_of=lambda obs: obs.pose[:2])
+    with pytest.raises(ConfigError, match=r"pose_of\(obs\) must be a pose \[x, y, theta\]"):
+        run(robot, follower)
+
+
 def test_a_leg_too_long_for_its_timeout_is_given_up_with_an_event_and_the_next_is_reached():
     robot = SimRobot("square", noise=False)
     # 1.45 m ahead needs about 9 s at 0.16 m/s; each leg gets 3 s, and the next goal is near

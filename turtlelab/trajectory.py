@@ -131,7 +131,9 @@ class WaypointFollower:
         standing still
     keep_scans: keep a scan at each reached waypoint (``obs.keep_scan(label)``)
     pose_of: the pose the controller steers by, ``pose_of(obs) -> (3,)``; default the
-        odometry. A localisation filter plugs in here.
+        odometry. It is called exactly once per control step, standing or driving, so an
+        estimator that reads each new scan can be the pose source itself: a
+        ``ScanMatchingSlam`` (``pose_of=slam``) or any filter's "pose now" function.
 
     Events noted in the trace: "waypoint_reached" and "waypoint_timeout", each with the
     index, label, goal and error. After the run, ``results`` has one WaypointResult per
@@ -195,25 +197,25 @@ class WaypointFollower:
             return None
         if self._leg_start_s is None:
             self._leg_start_s = obs.t_s
+        pose = pose_array("pose_of(obs)", self.pose_of(obs))  # once per step, also while standing
         if self._pause_until_s is not None:
             if obs.t_s < self._pause_until_s - 1e-9:
                 return 0.0, 0.0  # standing still while the LiDAR turns
             self._finish_pause(obs)
             if self.done:
                 return None
-        return self._drive(obs)
+        return self._drive(obs, pose)
 
     # ----- the legs ------------------------------------------------------------------------------
-    def _drive(self, obs):
+    def _drive(self, obs, pose):
         goal = self.waypoints_W[self.index]
-        pose = np.asarray(self.pose_of(obs), dtype=float)
         step = move_to(goal, pose, self.gains, self.limits)
         if step.arrived:
             self._record(obs, pose, step.distance_m, reached=True)
             self._pause_until_s = obs.t_s + self.pause_s
             if self.pause_s == 0.0:
                 self._finish_pause(obs)
-                return self._drive(obs) if not self.done else None
+                return self._drive(obs, pose) if not self.done else None
             return 0.0, 0.0
         if obs.t_s - self._leg_start_s >= self.timeout_s - 1e-9:
             self._record(obs, pose, step.distance_m, reached=False)
@@ -221,7 +223,7 @@ class WaypointFollower:
                 self.index = len(self.waypoints_W)
                 return None
             self._next_leg(obs)
-            return self._drive(obs) if not self.done else None
+            return self._drive(obs, pose) if not self.done else None
         return step.v_mps, step.w_radps
 
     def _record(self, obs, pose, error_m: float, *, reached: bool) -> None:

@@ -8,13 +8,13 @@
 
 Modules: ``models`` (motion and measurement models with their Jacobians), ``landmarks``
 (the map, post detection in a scan, data association), ``ekf`` (the filter, on filterpy),
-``consistency`` (NEES and chi-square bounds), ``course`` (drive through goals, for the lab).
+``consistency`` (NEES and chi-square bounds). The lab drives its course with
+``turtlelab.WaypointFollower``.
 """
 
 from __future__ import annotations
 
 from .consistency import chi2_bounds, chi2_quantile, nees, share_inside
-from .course import drive_through
 from .ekf import MOTION_SOURCES, Ekf, EkfHistory, EkfNoise
 from .landmarks import Detections, LandmarkMap, Match, associate, detect_landmarks
 from .models import (
@@ -56,6 +56,4 @@ __all__ = [
     "chi2_quantile",
     "chi2_bounds",
     "share_inside",
-    # driving the lab's course
-    "drive_through",
 ]
