@@ -56,3 +56,35 @@ def point_array(name: str, value: object) -> np.ndarray:
     if point.shape != (2,) or not np.all(np.isfinite(point)):
         raise ConfigError(f"{name} must be a point [x, y] of 2 finite numbers, got {value!r}")
     return point
+
+
+def probability_float(name: str, value: object) -> float:
+    """``value`` as a float; ConfigError unless it lies strictly between 0 and 1."""
+    number = finite_float(name, value)
+    if not 0.0 < number < 1.0:
+        raise ConfigError(f"{name} must lie in (0, 1), got {value!r}")
+    return number
+
+
+def integer_at_least(name: str, value: object, minimum: int) -> int:
+    """``value`` as an int; ConfigError unless it is an integer (not a bool) >= ``minimum``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ConfigError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def points_array(name: str, value: object, *, min_points: int = 0) -> np.ndarray:
+    """``value`` as a new (n, 2) float array of [x, y] rows; ConfigError unless finite, of that
+    shape, and holding at least ``min_points`` rows."""
+    try:
+        points = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{name} must be an (n, 2) array of finite [x, y] points, got {value!r}") from None
+    if points.ndim != 2 or points.shape[1] != 2:
+        raise ConfigError(f"{name} must be an (n, 2) array of finite [x, y] points, got shape {points.shape}")
+    if not np.all(np.isfinite(points)):
+        bad = int(np.sum(~np.all(np.isfinite(points), axis=1)))
+        raise ConfigError(f"{name} must hold finite [x, y] points only, got {bad} row(s) with NaN or inf (drop invalid beams first)")
+    if points.shape[0] < min_points:
+        raise ConfigError(f"{name} must hold at least {min_points} point(s), got {points.shape[0]}")
+    return points

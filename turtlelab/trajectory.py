@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import nonnegative_float, pose_array, positive_float
+from ._validate import nonnegative_float, points_array, pose_array, positive_float
 from .control import Gains, move_to
 from .errors import ConfigError, unknown_name_error
 from .frames import robot_to_world
@@ -67,12 +67,7 @@ def polyline_waypoints(points_W, *, spacing_m: float | None = None) -> np.ndarra
     cut into the fewest equal pieces no longer than ``spacing_m``, vertices kept: a dense path
     that ``move_to`` tracks closely instead of cutting corners between far-apart vertices.
     """
-    try:
-        points = np.array(points_W, dtype=float)
-    except (TypeError, ValueError):
-        raise ConfigError(f"points_W must be a (k, 2) array of finite [x, y] points, got {points_W!r}") from None
-    if points.ndim != 2 or points.shape[1] != 2 or len(points) == 0 or not np.all(np.isfinite(points)):
-        raise ConfigError(f"points_W must be a (k, 2) array of finite [x, y] points, got shape {points.shape}")
+    points = points_array("points_W", points_W, min_points=1)
     if spacing_m is None:
         return points
     spacing = positive_float("spacing_m", spacing_m)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import finite_float
+from .._validate import finite_float, integer_at_least, probability_float
 from ..errors import ConfigError
 from ..frames import wrap_angle
 
@@ -25,11 +25,8 @@ def chi2_quantile(probability: float, dof: int) -> float:
     """The value below which a chi-square variable with ``dof`` degrees of freedom falls with ``probability``."""
     from scipy.stats import chi2
 
-    p = finite_float("probability", probability)
-    if not 0.0 < p < 1.0:
-        raise ConfigError(f"probability must lie in (0, 1), got {probability!r}")
-    if isinstance(dof, bool) or not isinstance(dof, (int, np.integer)) or dof < 1:
-        raise ConfigError(f"dof must be a positive integer, got {dof!r}")
+    p = probability_float("probability", probability)
+    dof = integer_at_least("dof", dof, 1)
     return float(chi2.ppf(p, dof))
 
 

@@ -30,7 +30,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from .._validate import finite_float, nonnegative_float, pose_array, positive_float
+from .._validate import finite_float, nonnegative_float, pose_array, positive_float, probability_float
 from ..errors import ConfigError, unknown_name_error
 from ..frames import wrap_angle
 from ..scan import Scan
@@ -87,9 +87,7 @@ class EkfNoise:
             nonnegative_float(f.name, getattr(self, f.name))
         for name in ("range_sigma_m", "bearing_sigma_rad", "yaw_sigma_rad"):
             positive_float(name, getattr(self, name))
-        p = finite_float("gate_probability", self.gate_probability)
-        if not 0.0 < p < 1.0:
-            raise ConfigError(f"gate_probability must lie in (0, 1), got {self.gate_probability!r}")
+        probability_float("gate_probability", self.gate_probability)
         sigma = np.array(self.initial_sigma, dtype=float).reshape(-1)
         if sigma.shape != (3,) or not np.all(np.isfinite(sigma) & (sigma > 0.0)):
             raise ConfigError(f"initial_sigma must be 3 finite numbers > 0 [m, m, rad], got {self.initial_sigma!r}")

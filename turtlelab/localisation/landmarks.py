@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import nonnegative_float, positive_float
+from .._validate import integer_at_least, nonnegative_float, points_array, positive_float
 from ..errors import ConfigError
 from ..frames import wrap_angle
 from ..scan import Scan
@@ -38,9 +38,7 @@ class LandmarkMap:
     radii_m: np.ndarray
 
     def __post_init__(self):
-        positions = np.array(self.positions_W, dtype=float)
-        if positions.ndim != 2 or positions.shape[1] != 2 or not np.all(np.isfinite(positions)):
-            raise ConfigError(f"positions_W must be an (m, 2) array of finite [x, y] rows, got {self.positions_W!r}")
+        positions = points_array("positions_W", self.positions_W)
         radii = np.broadcast_to(np.array(self.radii_m, dtype=float), (positions.shape[0],)).copy()
         if not np.all(np.isfinite(radii) & (radii > 0.0)):
             raise ConfigError(f"radii_m must be finite and > 0, got {self.radii_m!r}")
@@ -141,8 +139,7 @@ def detect_landmarks(
     max_jump_m = positive_float("max_jump_m", max_jump_m)
     jump_fraction = nonnegative_float("jump_fraction", jump_fraction)
     width_tolerance_m = positive_float("width_tolerance_m", width_tolerance_m)
-    if isinstance(min_points, bool) or not isinstance(min_points, (int, np.integer)) or min_points < 1:
-        raise ConfigError(f"min_points must be a positive integer, got {min_points!r}")
+    min_points = integer_at_least("min_points", min_points, 1)
 
     ranges = scan.ranges_m
     valid = scan.valid

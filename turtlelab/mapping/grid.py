@@ -32,7 +32,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._validate import pose_array, positive_float
+from .._validate import nonnegative_float, point_array, pose_array, positive_float, probability_float
 from ..errors import ConfigError
 from ..frames import robot_to_world
 from ..scan import Scan
@@ -52,13 +52,6 @@ def probability(log_odds):
     return 1.0 / (1.0 + np.exp(-np.asarray(log_odds, dtype=float)))
 
 
-def _probability_arg(name: str, value: object) -> float:
-    p = positive_float(name, value)
-    if not p < 1.0:
-        raise ConfigError(f"{name} must be a probability strictly between 0 and 1, got {value!r}")
-    return p
-
-
 @dataclass(frozen=True)
 class SensorModel:
     """The inverse sensor model, as probabilities (OctoMap's defaults).
@@ -75,7 +68,7 @@ class SensorModel:
 
     def __post_init__(self):
         for name in ("p_hit", "p_miss", "p_min", "p_max"):
-            _probability_arg(name, getattr(self, name))
+            probability_float(name, getattr(self, name))
         if not self.p_hit > 0.5:
             raise ConfigError(f"p_hit must be > 0.5 (a return is evidence of an obstacle), got {self.p_hit!r}")
         if not self.p_miss < 0.5:
@@ -125,9 +118,7 @@ class OccupancyGrid:
         if ny <= 0 or nx <= 0 or (ny, nx) != tuple(shape):
             raise ConfigError(f"shape must be (ny, nx), two positive integers, got {shape!r}")
         self.resolution_m = positive_float("resolution_m", resolution_m)
-        origin = np.array(origin_m, dtype=float).reshape(-1)
-        if origin.shape != (2,) or not np.all(np.isfinite(origin)):
-            raise ConfigError(f"origin_m must be a point (x, y) of 2 finite numbers, got {origin_m!r}")
+        origin = point_array("origin_m", origin_m)
         if not isinstance(sensor, SensorModel):
             raise ConfigError(f"sensor must be a turtlelab.mapping.SensorModel, got {sensor!r}")
         self.origin_m = origin
@@ -144,8 +135,7 @@ class OccupancyGrid:
         if not (xmax > xmin and ymax > ymin and all(map(math.isfinite, (xmin, ymin, xmax, ymax)))):
             raise ConfigError(f"bounds_m must be finite with xmax > xmin and ymax > ymin, got {bounds_m!r}")
         resolution_m = positive_float("resolution_m", resolution_m)
-        if not (math.isfinite(margin_m) and margin_m >= 0):
-            raise ConfigError(f"margin_m must be a finite number >= 0, got {margin_m!r}")
+        margin_m = nonnegative_float("margin_m", margin_m)
         nx = math.ceil((xmax - xmin + 2 * margin_m) / resolution_m - 1e-9)
         ny = math.ceil((ymax - ymin + 2 * margin_m) / resolution_m - 1e-9)
         return cls((ny, nx), resolution_m, (xmin - margin_m, ymin - margin_m), sensor)
@@ -190,11 +180,11 @@ class OccupancyGrid:
 
     def occupied(self, threshold: float = 0.65) -> np.ndarray:
         """(ny, nx) True where P(occupied) > threshold (map_server's occupied_thresh)."""
-        return self.log_odds > logit(_probability_arg("threshold", threshold))
+        return self.log_odds > logit(probability_float("threshold", threshold))
 
     def free(self, threshold: float = 0.196) -> np.ndarray:
         """(ny, nx) True where P(occupied) < threshold (map_server's free_thresh)."""
-        return self.log_odds < logit(_probability_arg("threshold", threshold))
+        return self.log_odds < logit(probability_float("threshold", threshold))
 
     def copy(self) -> OccupancyGrid:
         grid = OccupancyGrid(self.shape, self.resolution_m, self.origin_m, self.sensor)

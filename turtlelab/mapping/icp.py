@@ -32,20 +32,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .._validate import pose_array, positive_float
+from .._validate import integer_at_least, points_array, pose_array, positive_float
 from ..errors import ConfigError
 from ..frames import robot_to_world, wrap_angle
 
 __all__ = ["LineTarget", "IcpResult", "icp"]
-
-
-def _points_arg(name: str, value: object) -> np.ndarray:
-    points = np.asarray(value, dtype=float)
-    if points.ndim != 2 or points.shape[1] != 2:
-        raise ConfigError(f"{name} must be an (n, 2) array of points, got shape {points.shape}")
-    if not np.all(np.isfinite(points)):
-        raise ConfigError(f"{name} must hold finite points only; drop invalid beams first")
-    return points
 
 
 class LineTarget:
@@ -57,9 +48,8 @@ class LineTarget:
     """
 
     def __init__(self, points_W, *, k: int = 10, max_flatness: float = 0.3):
-        points = _points_arg("points_W", points_W)
-        if not (isinstance(k, int) and k >= 3):
-            raise ConfigError(f"k must be an integer >= 3, got {k!r}")
+        points = points_array("points_W", points_W)
+        k = integer_at_least("k", k, 3)
         if points.shape[0] < k:
             raise ConfigError(f"points_W must hold at least k = {k} points to estimate normals, got {points.shape[0]}")
         _, neighbours = cKDTree(points).query(points, k=k)
@@ -111,7 +101,7 @@ def icp(
     covariance of the initial pose, adds the prior term (x - x0)^T Omega (x - x0): directions
     the scan cannot pin (along a corridor) stay where the prior put them.
     """
-    points = _points_arg("points_R", points_R)
+    points = points_array("points_R", points_R)
     if sigma_m is None:
         sigma = np.ones(points.shape[0])
     else:
@@ -131,8 +121,7 @@ def icp(
     pose = pose_array("initial_pose_WR", initial_pose_WR).copy()
     pose0 = pose.copy()
     max_distance_m = positive_float("max_distance_m", max_distance_m)
-    if not (isinstance(max_iterations, int) and max_iterations >= 1):
-        raise ConfigError(f"max_iterations must be an integer >= 1, got {max_iterations!r}")
+    max_iterations = integer_at_least("max_iterations", max_iterations, 1)
     if len(target) == 0 or points.shape[0] == 0:
         return IcpResult(pose, 0, 0, float("nan"), False, np.zeros((3, 3)))
 

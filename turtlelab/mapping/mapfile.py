@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._validate import probability_float
 from ..errors import ConfigError
 from .grid import OccupancyGrid, SensorModel, logit
 
@@ -87,22 +88,12 @@ def read_pgm(path: str | Path) -> np.ndarray:
     return pixels.reshape(h, w).astype(float) / maxval
 
 
-def _threshold(name: str, value: object) -> float:
-    try:
-        number = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise ConfigError(f"{name} must be a number in (0, 1), got {value!r}") from None
-    if not 0.0 < number < 1.0:
-        raise ConfigError(f"{name} must be a number in (0, 1), got {value!r}")
-    return number
-
-
 def save_map(grid: OccupancyGrid, yaml_path: str | Path, *, occupied_thresh: float = 0.65, free_thresh: float = 0.196) -> Path:
     """Save ``grid`` as ``<name>.yaml`` + ``<name>.pgm`` (trinary, as map_saver does); returns the YAML path."""
     if not isinstance(grid, OccupancyGrid):
         raise ConfigError(f"grid must be a turtlelab.mapping.OccupancyGrid, got {type(grid).__name__}")
-    occupied_thresh = _threshold("occupied_thresh", occupied_thresh)
-    free_thresh = _threshold("free_thresh", free_thresh)
+    occupied_thresh = probability_float("occupied_thresh", occupied_thresh)
+    free_thresh = probability_float("free_thresh", free_thresh)
     if not free_thresh < occupied_thresh:
         raise ConfigError(f"free_thresh must be below occupied_thresh, got free_thresh={free_thresh}, occupied_thresh={occupied_thresh}")
     yaml_path = Path(yaml_path)
@@ -156,8 +147,8 @@ def load_map(yaml_path: str | Path, sensor: SensorModel = SensorModel()) -> Occu
     negate = meta.get("negate", 0)
     if negate not in (0, 1, True, False):
         raise ConfigError(f"{yaml_path}: negate must be 0 or 1, got {negate!r}")
-    occupied_thresh = _threshold(f"{yaml_path}: occupied_thresh", meta.get("occupied_thresh", 0.65))
-    free_thresh = _threshold(f"{yaml_path}: free_thresh", meta.get("free_thresh", 0.196))
+    occupied_thresh = probability_float(f"{yaml_path}: occupied_thresh", meta.get("occupied_thresh", 0.65))
+    free_thresh = probability_float(f"{yaml_path}: free_thresh", meta.get("free_thresh", 0.196))
     image_path = Path(meta["image"])
     if not image_path.is_absolute():
         image_path = yaml_path.parent / image_path

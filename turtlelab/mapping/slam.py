@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import nonnegative_float, pose_array, positive_float
+from .._validate import integer_at_least, nonnegative_float, pose_array, positive_float
 from ..errors import ConfigError
 from ..frames import compose, relative_pose, wrap_angle
 from ..scan import Scan
@@ -98,11 +98,9 @@ class ScanMatchingSlam:
     ):
         if not isinstance(grid, OccupancyGrid):
             raise ConfigError(f"grid must be a turtlelab.mapping.OccupancyGrid, got {type(grid).__name__}")
-        if not (isinstance(min_matches, int) and min_matches >= 3):
-            raise ConfigError(f"min_matches must be an integer >= 3, got {min_matches!r}")
         self.grid = grid
         self.max_distance_m = positive_float("max_distance_m", max_distance_m)
-        self.min_matches = min_matches
+        self.min_matches = integer_at_least("min_matches", min_matches, 3)
         self.max_correction_m = nonnegative_float("max_correction_m", max_correction_m)
         self.max_correction_rad = nonnegative_float("max_correction_rad", max_correction_rad)
         if not isinstance(lidar, LidarSpec):
@@ -110,7 +108,7 @@ class ScanMatchingSlam:
         self.lidar = lidar
         self.map_sigma_m = positive_float("map_sigma_m", map_sigma_m)
         self.max_match_range_m = positive_float("max_match_range_m", max_match_range_m)
-        self.normal_neighbours = normal_neighbours
+        self.normal_neighbours = integer_at_least("normal_neighbours", normal_neighbours, 3)
         self.odometry_sigma_m = positive_float("odometry_sigma_m", odometry_sigma_m)
         self.odometry_sigma_rad = positive_float("odometry_sigma_rad", odometry_sigma_rad)
         self.odometry_drift = nonnegative_float("odometry_drift", odometry_drift)
