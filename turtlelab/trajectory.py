@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import nonnegative_float, pose_array, positive_float
+from ._validate import nonnegative_float, points_array, pose_array, positive_float
 from .control import Gains, move_to
 from .errors import ConfigError, unknown_name_error
 from .frames import robot_to_world
@@ -67,12 +67,7 @@ def polyline_waypoints(points_W, *, spacing_m: float | None = None) -> np.ndarra
     cut into the fewest equal pieces no longer than ``spacing_m``, vertices kept: a dense path
     that ``move_to`` tracks closely instead of cutting corners between far-apart vertices.
     """
-    try:
-        points = np.array(points_W, dtype=float)
-    except (TypeError, ValueError):
-        raise ConfigError(f"points_W must be a (k, 2) array of finite [x, y] points, got {points_W!r}") from None
-    if points.ndim != 2 or points.shape[1] != 2 or len(points) == 0 or not np.all(np.isfinite(points)):
-        raise ConfigError(f"points_W must be a (k, 2) array of finite [x, y] points, got shape {points.shape}")
+    points = points_array("points_W", points_W, min_points=1)
     if spacing_m is None:
         return points
     spacing = positive_float("spacing_m", spacing_m)
@@ -131,7 +126,9 @@ class WaypointFollower:
         standing still
     keep_scans: keep a scan at each reached waypoint (``obs.keep_scan(label)``)
     pose_of: the pose the controller steers by, ``pose_of(obs) -> (3,)``; default the
-        odometry. A localisation filter plugs in here.
+        odometry. It is called exactly once per control step, standing or driving, so an
+        estimator that reads each new scan can be the pose source itself: a
+        ``ScanMatchingSlam`` (``pose_of=slam``) or any filter's "pose now" function.
 
     Events noted in the trace: "waypoint_reached" and "waypoint_timeout", each with the
     index, label, goal and error. After the run, ``results`` has one WaypointResult per
@@ -195,25 +192,25 @@ class WaypointFollower:
             return None
         if self._leg_start_s is None:
             self._leg_start_s = obs.t_s
+        pose = pose_array("pose_of(obs)", self.pose_of(obs))  # once per step, also while standing
         if self._pause_until_s is not None:
             if obs.t_s < self._pause_until_s - 1e-9:
                 return 0.0, 0.0  # standing still while the LiDAR turns
             self._finish_pause(obs)
             if self.done:
                 return None
-        return self._drive(obs)
+        return self._drive(obs, pose)
 
     # ----- the legs ------------------------------------------------------------------------------
-    def _drive(self, obs):
+    def _drive(self, obs, pose):
         goal = self.waypoints_W[self.index]
-        pose = np.asarray(self.pose_of(obs), dtype=float)
         step = move_to(goal, pose, self.gains, self.limits)
         if step.arrived:
             self._record(obs, pose, step.distance_m, reached=True)
             self._pause_until_s = obs.t_s + self.pause_s
             if self.pause_s == 0.0:
                 self._finish_pause(obs)
-                return self._drive(obs) if not self.done else None
+                return self._drive(obs, pose) if not self.done else None
             return 0.0, 0.0
         if obs.t_s - self._leg_start_s >= self.timeout_s - 1e-9:
             self._record(obs, pose, step.distance_m, reached=False)
@@ -221,7 +218,7 @@ class WaypointFollower:
                 self.index = len(self.waypoints_W)
                 return None
             self._next_leg(obs)
-            return self._drive(obs) if not self.done else None
+            return self._drive(obs, pose) if not self.done else None
         return step.v_mps, step.w_radps
 
     def _record(self, obs, pose, error_m: float, *, reached: bool) -> None:
