@@ -107,7 +107,7 @@ def main():
     print(f"  peer: lidar_to_grid_map, flood fill         {1e3 * flood:7.2f} ms   ratio peer/turtlelab {flood / ours:5.1f}x")
 
     # the real-time factor of a whole SLAM run: simulated seconds per wall-clock second
-    waypoints = [(0.8, 0.55), (1.5, 0.55), (2.2, 0.95), (1.5, 1.25), (0.5, 1.2), (0.4, 0.6)]
+    waypoints = [(0.8, 0.55), (1.5, 0.55), (2.25, 0.5), (2.2, 0.95), (1.5, 1.25), (0.5, 1.2), (0.4, 0.6)]
     noise = SimNoise(wheel_radius_error=0.01, half_track_error=0.02, gyro_bias_radps=0.005)
     # (the odometry-only drive may not reach every waypoint: it then runs to the 60 s timeout)
     for label, use_slam in (("drive only (odometry)", False), ("drive + SLAM", True)):

@@ -180,7 +180,7 @@ def test_load_map_reads_a_hand_written_ros_map(tmp_path):
 
 
 # ----- SLAM -----------------------------------------------------------------------------------------------
-WAYPOINTS = [(0.8, 0.55), (1.5, 0.55), (2.2, 0.95)]
+WAYPOINTS = [(0.8, 0.55), (1.5, 0.55), (2.25, 0.5), (2.2, 0.95)]
 
 
 def test_slam_beats_odometry_on_a_seeded_run():
