@@ -31,7 +31,7 @@ __all__ = ["cast_rays"]
 _METHODS = ("auto", "dense", "broad")
 # Below this many (segment, ray) pairs the dense arrays are faster than building the pairs of
 # the broad phase (benchmarks/bench_raycast.py: 360 rays, the parking world and crowded copies).
-_BROAD_PHASE_MIN_PAIRS = 16 * 360
+_BROAD_PHASE_MIN_PAIRS = 20 * 360
 
 _TWO_PI = 2.0 * np.pi
 _EPS = np.finfo(float).eps
@@ -123,7 +123,7 @@ def _segments_broad_phase(ox, oy, angles, dx, dy, segments) -> np.ndarray | None
     sx, sy = qx + ex, qy + ey  # s = q + e, the second end point seen from o
 
     # --- each segment's arc of directions [lo, lo + width] seen from o ---------------------------
-    cross = qx * sy - qy * sx  # q x s = |e| (distance from o to the segment's line)
+    cross = qx * sy - qy * sx  # q x s; |q x s| = |e| * (distance from o to the segment's line)
     turn = np.arctan2(cross, qx * sx + qy * sy)  # signed angle from q to s, in [-pi, pi]
     width = np.abs(turn)
     # rounding moves the angles deciding a hit by a few ulp of the coordinates over the distance
@@ -139,9 +139,10 @@ def _segments_broad_phase(ox, oy, angles, dx, dy, segments) -> np.ndarray | None
 
     # --- the rays inside each arc: key unrolled twice, as an arc may run past the last ray -------
     key_twice = np.concatenate((key, key + _TWO_PI))
-    first = np.searchsorted(key_twice, lo, side="left")
-    count = np.searchsorted(key_twice, lo + width, side="right") - first
-    first[every_ray], count[every_ray] = 0, n
+    # (a ray exactly at an arc's widened end is left out: it is a margin away from the arc)
+    first, stop = np.searchsorted(key_twice, np.concatenate((lo, lo + width))).reshape(2, -1)
+    first[every_ray], stop[every_ray] = 0, n
+    count = stop - first
 
     # --- the (segment, ray) pairs: segment j's rays sit at unrolled positions first_j .. first_j +
     # count_j - 1; flat position k of segment j (offset_j = count_0 + ... + count_{j-1}) is at
@@ -159,5 +160,5 @@ def _segments_broad_phase(ox, oy, angles, dx, dy, segments) -> np.ndarray | None
     u = (qx * dy - qy * dx) / denom  # u = (q x d) / (d x e)
     hit = (t >= 0.0) & (u >= 0.0) & (u <= 1.0)
     nearest = np.full(n, np.inf)
-    np.minimum.at(nearest, ray[hit], t[hit])  # the nearest hit of each ray
+    np.minimum.at(nearest, ray, np.where(hit, t, np.inf))  # the nearest hit of each ray
     return nearest
