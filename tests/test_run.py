@@ -63,11 +63,28 @@ def test_estimator_is_recorded():
 
 
 def test_save_and_load_round_trip(tmp_path):
-    trace = run(SimRobot("parking", seed=2), goal_controller((1.0, 0.6)), max_time_s=5.0)
+    robot = SimRobot("parking", seed=2)
+    trace = run(robot, lambda obs: (0.16, 0.0), max_time_s=12.0)  # along the wall into the arena's end
+    assert trace.collided
     trace.save(tmp_path / "run.npz")
     back = Trace.load(tmp_path / "run.npz")
     np.testing.assert_array_equal(back.truth, trace.truth)
-    assert [e.kind for e in back.events] == [e.kind for e in trace.events]
+    np.testing.assert_array_equal(back.sent, trace.sent)
+    assert [(e.stamp_s, e.kind, e.detail) for e in back.events] == [(e.stamp_s, e.kind, e.detail) for e in trace.events]
+    assert back.world_name == "parking"
+    from turtlelab.plotting import plot_trace
+
+    ax = plot_trace(back, world=robot.world)  # a saved collision is drawn like a live one
+    assert "collision" in [line.get_label() for line in ax.lines]
+
+
+def test_a_run_does_not_report_collisions_from_before_it():
+    robot = SimRobot("empty", seed=0, noise=False, start=(3.5, 2.0, 0.0))
+    robot.drive(0.16, 0.0)
+    robot.sleep(4.0)  # into the wall
+    robot.place((2.0, 2.0, 0.0))
+    trace = run(robot, lambda obs: (0.1, 0.0), max_time_s=2.0, stop_on_collision=True)
+    assert not trace.collided and trace.events[-1].kind == "timeout"
 
 
 @pytest.mark.parametrize("kwargs", [{"dt_s": 0.0}, {"max_time_s": -1.0}, {"dt_s": math.nan}])

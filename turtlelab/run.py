@@ -12,6 +12,7 @@ events (``obs.note("arrived", goal="A")``).
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -49,6 +50,7 @@ class Trace:
 
     def __init__(self, world=None):
         self.world = world
+        self.world_name = getattr(world, "name", None)
         self._rows: list[tuple] = []
         self.scans: list[KeptScan] = []
         self.events: list[Event] = []
@@ -90,17 +92,30 @@ class Trace:
         return np.hypot(*(self.odometry[:, :2] - self.truth[:, :2]).T)
 
     def save(self, path: str | Path) -> None:
-        """Save the arrays and events to a .npz file (scans are not saved)."""
-        events = np.array([(e.stamp_s, e.kind, repr(e.detail)) for e in self.events], dtype=object)
-        np.savez_compressed(path, table=self._matrix, events=events)
+        """Save the arrays, the events and the world's name to a .npz file (kept scans are not saved)."""
+        meta = {
+            "world": self.world_name,
+            "events": [{"stamp_s": e.stamp_s, "kind": e.kind, "detail": e.detail} for e in self.events],
+        }
+        np.savez_compressed(path, table=self._matrix, meta=np.array(json.dumps(meta, default=_jsonable)))
 
     @classmethod
     def load(cls, path: str | Path) -> Trace:
-        with np.load(path, allow_pickle=True) as data:
+        """A trace saved by ``save``; ``world_name`` names its world (pass the World to plots)."""
+        with np.load(path, allow_pickle=False) as data:
+            meta = json.loads(str(data["meta"]))
             trace = cls()
             trace._rows = [tuple(row) for row in data["table"]]
-            trace.events = [Event(float(t), str(kind), {"repr": detail}) for t, kind, detail in data["events"]]
+        trace.events = [Event(e["stamp_s"], e["kind"], e["detail"]) for e in meta["events"]]
+        trace.world_name = meta["world"]
         return trace
+
+
+def _jsonable(value):
+    """numpy values in event details, as plain JSON numbers and lists."""
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    raise TypeError(f"event detail {value!r} cannot be saved")
 
 
 class Observation:
@@ -176,6 +191,7 @@ def run(
     trace = Trace(world if world is not None else getattr(robot, "world", None))
     half_track = robot.limits.half_track_m
     with robot:
+        robot.pop_events()  # what happened before this run is not this run's
         t_end = robot.time() + max_time_s
         while True:
             t = robot.time()

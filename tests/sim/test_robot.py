@@ -266,3 +266,40 @@ def test_a_collision_after_place_is_a_new_event():
     robot.place((3.5, 2.0, 0.0))
     trace = run(robot, lambda obs: (0.16, 0.0), max_time_s=5.0)
     assert len(trace.events_of("collision")) == 1
+
+
+def test_reading_the_imu_does_not_change_the_motion():
+    reader, ignorer = SimRobot("square", seed=8), SimRobot("square", seed=8)
+    for robot in (reader, ignorer):
+        robot.drive(0.1, 0.2)
+    for _ in range(20):
+        reader.imu()
+        reader.sleep(0.1)
+        ignorer.sleep(0.1)
+    np.testing.assert_array_equal(reader.odometry().pose, ignorer.odometry().pose)
+    assert reader.imu() == ignorer.imu()
+
+
+def test_gyro_reads_rate_plus_bias_plus_noise():
+    from dataclasses import replace
+
+    noise = replace(SimNoise.off(), gyro_noise_density=0.002, gyro_bias_radps=0.01)
+    robot = SimRobot("empty", seed=3, noise=noise)
+    robot.drive(0.0, 1.0)
+    rates = []
+    for _ in range(300):
+        robot.sleep(0.1)
+        rates.append(robot.imu().yaw_rate_radps)
+    bias = robot._gyro_bias_radps  # drawn once per robot from N(0, 0.01)
+    assert np.mean(rates) == pytest.approx(1.0 + bias, abs=0.005)
+    # white noise of 0.002 rad/s/sqrt(Hz) sampled at the 10 ms step: sigma = 0.002 / sqrt(0.01) = 0.02 rad/s
+    assert np.std(rates) == pytest.approx(0.02, rel=0.2)
+
+
+@pytest.mark.parametrize("heading_deg, wrapped", [(270.0, -90.0), (180.0, 180.0), (-180.0, 180.0), (450.0, 90.0)])
+def test_world_headings_are_wrapped(tmp_path, heading_deg, wrapped):
+    path = tmp_path / "w.toml"
+    path.write_text(f"arena = [4.0, 4.0]\nstart = {{ x = 2.0, y = 2.0, heading_deg = {heading_deg} }}\n")
+    robot = SimRobot(path, seed=0)
+    assert robot.odometry().theta == pytest.approx(math.radians(wrapped))
+    check_robot(robot)

@@ -119,9 +119,8 @@ class SimRobot(Robot):
 
     def imu(self) -> Imu:
         self._check_open()
-        rate_noise = self.noise.gyro_noise_density * math.sqrt(1.0 / SUBSTEP_S)
-        gyro = self._w_true + self._gyro_bias_radps + float(self._rng_imu.normal(0.0, rate_noise))
-        return Imu(self._t, wrap_angle(self._imu_yaw), gyro)
+        # the gyro's sample of the last internal step: reading it draws nothing, changes nothing
+        return Imu(self._t, wrap_angle(self._imu_yaw), self._gyro_radps)
 
     def scan(self) -> Scan:
         self._check_open()
@@ -165,6 +164,7 @@ class SimRobot(Robot):
         gyro_sigma = noise.gyro_noise_density / math.sqrt(h)
         gyro = w_true + self._gyro_bias_radps + self._rng_imu.normal(0.0, gyro_sigma, size=n_steps)
         yaw_steps = gyro * h
+        self._gyro_radps = float(gyro[-1])
         # 4. odometry: encoder distance along the IMU heading
         v_enc = 0.5 * (v_left_enc + v_right_enc)
         odom = integrate_poses(self._pose_odom, np.full(n_steps, v_enc * h), yaw_steps)
@@ -185,16 +185,18 @@ class SimRobot(Robot):
 
     # ----- internals -------------------------------------------------------------------------
     def _resolve_start(self, start) -> np.ndarray:
+        """A free start pose, heading wrapped to (-pi, pi], from a pose or a goal/bay name."""
         if start is None:
-            return self.world.start_pose
-        if isinstance(start, str):
+            start = self.world.start_pose
+        elif isinstance(start, str):
             if start in self.world.goals:
                 goal = self.world.goals[start]
-                return np.array([*goal.position, goal.heading_rad or 0.0])
-            if start in self.world.bays:
-                return self.world.bays[start].pose
-            names = sorted(self.world.goals) + sorted(self.world.bays)
-            raise ConfigError(f"start {start!r} is no goal or bay of world {self.world.name!r}; allowed: {names}")
+                start = np.array([*goal.position, goal.heading_rad or 0.0])
+            elif start in self.world.bays:
+                start = self.world.bays[start].pose
+            else:
+                names = sorted(self.world.goals) + sorted(self.world.bays)
+                raise ConfigError(f"start {start!r} is no goal or bay of world {self.world.name!r}; allowed: {names}")
         pose = pose_array("start", start)
         pose[2] = wrap_angle(pose[2])
         if footprint_collides(self.world, pose, self.spec):
@@ -205,6 +207,7 @@ class SimRobot(Robot):
         self._pose_true = pose.copy()
         self._pose_odom = pose.copy()
         self._imu_yaw = float(pose[2])
+        self._gyro_radps = self._gyro_bias_radps  # standing still, the gyro reads its bias
         self._w_true = 0.0
         self._encoder_twist = (0.0, 0.0)
         self._command = (0.0, 0.0)

@@ -47,6 +47,7 @@ import numpy as np
 
 from ..data import data_path, list_data
 from ..errors import WorldFileError, unknown_name_error
+from ..frames import wrap_angle
 from .geometry import Bay, Box, Circle, Goal, Wall
 
 if sys.version_info >= (3, 11):
@@ -166,7 +167,8 @@ class _WorldParser:
         return (self.number(f"{key}[0]", value[0], positive), self.number(f"{key}[1]", value[1], positive))
 
     def heading(self, key: str, table: dict) -> float:
-        return math.radians(self.number(f"{key}.heading_deg", table.get("heading_deg", 0.0)))
+        """``heading_deg`` in radians, wrapped to (-pi, pi] (270 deg is -90 deg)."""
+        return wrap_angle(math.radians(self.number(f"{key}.heading_deg", table.get("heading_deg", 0.0))))
 
     def name(self, key: str, value: object) -> str:
         if not isinstance(value, str) or not value.strip():
