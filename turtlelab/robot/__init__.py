@@ -1,15 +1,30 @@
-"""The real TurtleBot3 backend over rosbridge (roslibpy). Not available yet.
+"""The real TurtleBot3 backend: rosbridge v2 through roslibpy.
 
-``turtlelab.connect("ros")`` raises BackendUnavailableError until this backend lands; the
-contract it must meet is ``turtlelab.contract.Robot``, checked by ``turtlelab.check_robot``.
+``turtlelab.connect("ros", host="192.168.1.20")`` (or ``TURTLELAB_BACKEND=ros`` with
+``TURTLELAB_ROS_HOST``) gives a :class:`RosRobot`, which meets the same contract as the
+simulator and wraps every command in a safety layer (see :mod:`turtlelab.robot.ros_robot`).
+roslibpy is imported only when connecting; without it the error names
+``pip install "turtlelab[ros]"``.
 """
 
-from ..errors import BackendUnavailableError
+from .connect import HOST_ENV, PORT_ENV, PROFILE_ENV, SimulatorOptionWarning, connect_ros
+from .link import RobotConnectionError, RosbridgeLink
+from .messages import MessageError
+from .profiles import PROFILES, Profile
+from .ros_robot import RosRobot, SafetyStopError, SensorTimeoutError
 
-__all__ = ["connect_ros"]
-
-
-def connect_ros(**options):
-    raise BackendUnavailableError(
-        "the 'ros' backend is not implemented yet; use the simulator: turtlelab.connect('sim')"
-    )
+__all__ = [
+    "connect_ros",
+    "RosRobot",
+    "RosbridgeLink",
+    "Profile",
+    "PROFILES",
+    "SafetyStopError",
+    "SensorTimeoutError",
+    "RobotConnectionError",
+    "MessageError",
+    "SimulatorOptionWarning",
+    "HOST_ENV",
+    "PORT_ENV",
+    "PROFILE_ENV",
+]

@@ -1,0 +1,169 @@
+"""``connect_ros``: the ros backend's options, checked, with their environment variables.
+
+=================  ======================  =========  ==============================================
+option             environment variable    default    meaning
+=================  ======================  =========  ==============================================
+host               TURTLELAB_ROS_HOST      127.0.0.1  where rosbridge_server runs (the robot)
+port               TURTLELAB_ROS_PORT      9090       its WebSocket port
+profile            TURTLELAB_ROS_PROFILE   detected   noetic, humble or jazzy (None: ask rosapi)
+connect_timeout_s                          5.0        give up connecting (and waiting for sensors)
+deadman_s                                  0.5        a command expires this long after the last drive/sleep
+odom_timeout_s                             0.5        stop when /odom is silent this long
+scan_timeout_s                             1.0        stop when /scan is silent this long
+limits                                     LAB        the velocity envelope
+=================  ======================  =========  ==============================================
+
+An argument wins over its environment variable. Simulator options are accepted so a lab
+runs unchanged with ``TURTLELAB_BACKEND=ros``: ``world`` and ``start`` say where the robot
+stands in the lab's frame (odometry is reported in that frame), ``seed`` and ``noise``
+have nothing to act on. A warning says so once per connect, since the real room is used.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import warnings
+
+import numpy as np
+
+from .._validate import pose_array, positive_float
+from ..errors import ConfigError
+from ..frames import wrap_angle
+from ..spec import LAB_LIMITS, Limits
+from .link import RosbridgeLink
+from .profiles import profile_named
+from .ros_robot import RosRobot
+
+__all__ = ["connect_ros", "SimulatorOptionWarning", "HOST_ENV", "PORT_ENV", "PROFILE_ENV"]
+
+HOST_ENV = "TURTLELAB_ROS_HOST"
+PORT_ENV = "TURTLELAB_ROS_PORT"
+PROFILE_ENV = "TURTLELAB_ROS_PROFILE"
+
+_HOST_PATTERN = re.compile(r"^[A-Za-z0-9.\-:\[\]]+$")  # a name, IPv4 or bracketed IPv6, no scheme or path
+
+
+class SimulatorOptionWarning(UserWarning):
+    """A simulator option was given to the ros backend, where the real world is used."""
+
+
+def _from_env(value, name: str, env: str):
+    """(value, source): the argument if given, else the environment variable, else None."""
+    if value is not None:
+        return value, name
+    raw = os.environ.get(env, "").strip()
+    return (raw or None), f"{name} (from {env})"
+
+
+def _host(value) -> str:
+    host, source = _from_env(value, "host", HOST_ENV)
+    if host is None:
+        return "127.0.0.1"
+    if not isinstance(host, str) or not _HOST_PATTERN.match(host):
+        raise ConfigError(
+            f"{source} must be a host name or IP address such as '192.168.1.20' or 'turtlebot.local' "
+            f"(no 'ws://' and no port), got {host!r}"
+        )
+    return host
+
+
+def _port(value) -> int:
+    port, source = _from_env(value, "port", PORT_ENV)
+    if port is None:
+        return 9090
+    try:
+        number = int(port)
+        ok = not isinstance(port, bool) and float(port) == number and 1 <= number <= 65535
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise ConfigError(f"{source} must be a TCP port, an integer in 1..65535 (rosbridge's default is 9090), got {port!r}")
+    return number
+
+
+def _profile(value):
+    name, source = _from_env(value, "profile", PROFILE_ENV)
+    if name is None or (isinstance(name, str) and name.lower() == "auto"):
+        return None
+    try:
+        return profile_named(name)
+    except ConfigError as error:
+        raise ConfigError(f"{error} (from {source})" if source != "profile" else str(error)) from None
+
+
+def _start_pose(world, start) -> np.ndarray | None:
+    """The lab-frame pose the robot stands at: ``start`` (a pose or a goal/bay name) or the world's start."""
+    if world is None and start is None:
+        return None
+    if isinstance(start, str) or (start is None and world is not None):
+        if world is None:
+            raise ConfigError(f"start={start!r} names a place of a world; pass world= too, or a pose [x, y, theta]")
+        from ..sim.world import World, load_world  # a world file is data; nothing is simulated
+
+        world = world if isinstance(world, World) else load_world(world)
+        if start is None:
+            return world.start_pose
+        if start in world.goals:
+            goal = world.goals[start]
+            return np.array([*goal.position, goal.heading_rad or 0.0])
+        if start in world.bays:
+            return np.asarray(world.bays[start].pose, dtype=float)
+        names = sorted(world.goals) + sorted(world.bays)
+        raise ConfigError(f"start {start!r} is no goal or bay of world {world.name!r}; allowed: {names}")
+    pose = pose_array("start", start)
+    pose[2] = wrap_angle(pose[2])
+    return pose
+
+
+def connect_ros(
+    host: str | None = None,
+    port: int | None = None,
+    profile: str | None = None,
+    *,
+    limits: Limits = LAB_LIMITS,
+    connect_timeout_s: float = 5.0,
+    deadman_s: float = 0.5,
+    odom_timeout_s: float = 0.5,
+    scan_timeout_s: float = 1.0,
+    world=None,
+    start=None,
+    seed=None,
+    noise=None,
+) -> RosRobot:
+    """A :class:`RosRobot` connected to rosbridge at ``host:port`` (see the module docstring).
+
+    Raises ConfigError for a bad option, RobotConnectionError when rosbridge cannot be
+    reached within ``connect_timeout_s`` or the robot's topics stay silent, and
+    MissingExtraError when roslibpy is not installed.
+    """
+    host, port, chosen = _host(host), _port(port), _profile(profile)
+    timeouts = {
+        "connect_timeout_s": positive_float("connect_timeout_s", connect_timeout_s),
+        "deadman_s": positive_float("deadman_s", deadman_s),
+        "odom_timeout_s": positive_float("odom_timeout_s", odom_timeout_s),
+        "scan_timeout_s": positive_float("scan_timeout_s", scan_timeout_s),
+    }
+    republish_period_s = 0.1
+    if timeouts["deadman_s"] <= republish_period_s:
+        raise ConfigError(f"deadman_s must exceed the 0.1 s re-publish period, got {deadman_s!r}")
+    if not isinstance(limits, Limits):
+        raise ConfigError(f"limits must be a turtlelab.Limits, got {limits!r}")
+    start_pose = _start_pose(world, start)
+    ignored = {k: v for k, v in {"world": world, "start": start, "seed": seed, "noise": noise}.items() if v is not None}
+    if ignored:
+        where = (
+            f"odometry is reported in the lab's frame, with the robot standing at {np.round(start_pose, 3).tolist()} "
+            "[x, y, theta] when connecting: place it there"
+            if start_pose is not None
+            else "odometry is the robot's own /odom"
+        )
+        warnings.warn(
+            f"the ros backend drives the real robot in the real room: {', '.join(f'{k}={v!r}' for k, v in ignored.items())} "
+            f"simulate nothing here; {where}.",
+            SimulatorOptionWarning,
+            stacklevel=3,
+        )
+    transport = None if os.environ.get("ROSLIBPY_TRANSPORT") else "asyncio"
+    link = RosbridgeLink(host, port, transport=transport)
+    return RosRobot(link, profile=chosen, limits=limits, start=start_pose, republish_period_s=republish_period_s, **timeouts)

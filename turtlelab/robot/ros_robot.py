@@ -1,0 +1,308 @@
+"""RosRobot: the robot contract over rosbridge, with a safety layer around every command.
+
+What the layer does, each in one place below:
+
+* **clamp and reject** - done once by :class:`turtlelab.Robot` (each wheel too; NaN/inf stop).
+* **keep alive, then expire (deadman)** - a keeper thread re-publishes the active command
+  every ``republish_period_s`` (10 Hz). A command lives ``deadman_s`` after the last
+  ``drive()`` or the end of the last ``sleep()`` (a ``sleep()`` holds it, since the program
+  is still in charge); then the keeper sends zero. A cell that ends with the robot driving,
+  or a loop stuck somewhere else, stops the robot half a second later.
+* **stale sensors** - no /odom for ``odom_timeout_s`` or no /scan for ``scan_timeout_s``
+  stops the robot; ``drive()`` then raises :class:`SafetyStopError` and reading the stale
+  sensor raises :class:`SensorTimeoutError` until fresh messages arrive.
+* **disconnect** - the active command is dropped at once (rosbridge will not stop the robot
+  for us); ``drive()`` raises until the link is back; after a reconnect zero goes out first
+  and nothing queued before it is ever sent (see :mod:`turtlelab.robot.link`).
+* **exit paths** - ``stop()``, leaving ``with`` (normally, by an exception or Ctrl-C),
+  ``close()``, and interpreter exit (atexit) all send zero.
+
+What it cannot do: stop a robot whose laptop lost power or Wi-Fi for good - a ROS 2
+TurtleBot3 keeps its last command. Run the robot-side watchdog of docs/real_robot.md.
+
+Clock: ``time()`` is wall time since connect [s] on this computer (``time.monotonic``);
+readings are stamped with their arrival in that clock, since the robot's clock need not
+agree with the laptop's.
+"""
+
+from __future__ import annotations
+
+import atexit
+import logging
+import math
+import threading
+import time
+import weakref
+from collections.abc import Callable
+
+import numpy as np
+
+from ..contract import Robot
+from ..errors import TurtlelabError
+from ..frames import compose, inverse, wrap_angle
+from ..readings import Imu, Odometry
+from ..scan import Scan
+from ..spec import BURGER, LAB_LIMITS, Limits
+from .link import RobotConnectionError
+from .messages import MessageError, cmd_vel_message, imu_from_message, odometry_from_message, scan_from_message
+from .profiles import Profile, profile_from_types
+
+__all__ = ["RosRobot", "SafetyStopError", "SensorTimeoutError", "TOPICS"]
+
+LOGGER = logging.getLogger("turtlelab.robot")
+
+# the Burger's topic names, the same on every profile
+TOPICS = {"cmd_vel": "/cmd_vel", "odom": "/odom", "scan": "/scan", "imu": "/imu"}
+
+
+class SafetyStopError(TurtlelabError, RuntimeError):
+    """The safety layer stopped the robot and refused a command (stale sensors, lost connection)."""
+
+
+class SensorTimeoutError(TurtlelabError, TimeoutError):
+    """A sensor reading was asked for, but its topic has been silent for too long."""
+
+
+def _stop_at_exit(robot_ref: "weakref.ref[RosRobot]") -> None:
+    robot = robot_ref()
+    if robot is not None and not robot.closed:
+        robot.close()
+
+
+class RosRobot(Robot):
+    """A TurtleBot3 behind rosbridge. Build it with ``turtlelab.connect("ros", ...)``.
+
+    link: an opened-on-construction connection (``turtlelab.robot.link.RosbridgeLink``)
+    profile: a :class:`Profile`, or None to detect it through rosapi
+    start: pose [x, y, theta] the robot stands at in the lab's frame, or None to report raw /odom.
+        With a start, odometry is  pose_W = start (+) (odom_0^-1 (+) odom),  odom_0 the
+        first /odom after connecting, and IMU yaw is offset the same way.
+    """
+
+    def __init__(
+        self,
+        link,
+        *,
+        profile: Profile | None = None,
+        limits: Limits = LAB_LIMITS,
+        start: np.ndarray | None = None,
+        connect_timeout_s: float = 5.0,
+        deadman_s: float = 0.5,
+        republish_period_s: float = 0.1,
+        odom_timeout_s: float = 0.5,
+        scan_timeout_s: float = 1.0,
+        clock: Callable[[], float] = time.monotonic,
+    ):
+        super().__init__(limits)
+        self._link = link
+        self._clock = clock
+        self._deadman_s = deadman_s
+        self._republish_period_s = republish_period_s
+        self._timeouts_s = {"odom": odom_timeout_s, "scan": scan_timeout_s, "imu": max(odom_timeout_s, scan_timeout_s)}
+        self._start = None if start is None else np.asarray(start, dtype=float)
+        self._lock = threading.RLock()
+        self._latest: dict[str, tuple[float, object]] = {}  # topic key -> (arrival clock, reading)
+        self._bad_messages = {"odom": 0, "scan": 0, "imu": 0}
+        self._anchor: tuple[np.ndarray, float] | None = None  # (pose_W_odom, imu yaw offset)
+        self._active = (0.0, 0.0)
+        self._renewed_at = 0.0
+        self._sleeping = False
+        self._ready = False
+        self._stop_keeper = threading.Event()
+
+        self._t0 = clock()
+        link.on_connection = self._on_connection
+        link.open(connect_timeout_s)
+        try:
+            self.profile = profile if profile is not None else profile_from_types(link.topic_type(TOPICS["cmd_vel"], connect_timeout_s))
+            self._subscribe()
+            link.advertise(TOPICS["cmd_vel"], self.profile.cmd_vel_type)
+            self._wait_for_sensors(connect_timeout_s)
+        except BaseException:
+            link.close()
+            raise
+        self._ready = True
+        self._publish(0.0, 0.0)  # zero first: whatever was driving the robot before us stops
+        self._keeper = threading.Thread(target=self._keep, name="turtlelab-cmd-keeper", daemon=True)
+        self._keeper.start()
+        self._atexit = lambda ref=weakref.ref(self): _stop_at_exit(ref)
+        atexit.register(self._atexit)
+
+    # ----- the contract ------------------------------------------------------------------------
+    @property
+    def url(self) -> str:
+        return self._link.url
+
+    def time(self) -> float:
+        return self._clock() - self._t0
+
+    def odometry(self) -> Odometry:
+        odom = self._reading("odom")
+        if self._start is None:
+            return odom
+        pose_W_odom, _ = self._anchor
+        # pose_WR = pose_W_odom (+) pose_odom_R
+        return Odometry(odom.stamp_s, compose(pose_W_odom, odom.pose), odom.v_mps, odom.w_radps)
+
+    def imu(self) -> Imu:
+        imu = self._reading("imu")
+        if self._start is None:
+            return imu
+        _, yaw_offset = self._anchor
+        return Imu(imu.stamp_s, wrap_angle(imu.yaw_rad + yaw_offset), imu.yaw_rate_radps)
+
+    def scan(self) -> Scan:
+        return self._reading("scan")
+
+    def _send_command(self, v_mps: float, w_radps: float) -> None:
+        moving = (v_mps, w_radps) != (0.0, 0.0)
+        with self._lock:
+            problem = self._safety_problem() if moving else None
+            if problem is None:
+                self._active = (v_mps, w_radps)
+                self._renewed_at = self._clock()
+        if problem is not None:
+            self._halt(problem)
+            raise SafetyStopError(f"robot stopped, command ({v_mps:.3f}, {w_radps:.3f}) refused: {problem}")
+        self._publish(v_mps, w_radps)
+
+    def _advance(self, dt_s: float) -> None:
+        """Pace wall time; the active command is held (kept alive) while we sleep."""
+        with self._lock:
+            self._sleeping = True
+        try:
+            time.sleep(dt_s)
+        finally:
+            with self._lock:
+                self._sleeping = False
+                self._renewed_at = self._clock()
+
+    def _release(self) -> None:
+        self._stop_keeper.set()
+        atexit.unregister(self._atexit)
+        if self._keeper.is_alive() and self._keeper is not threading.current_thread():
+            self._keeper.join(timeout=1.0)
+        self._link.close()
+
+    # ----- diagnostics ---------------------------------------------------------------------------
+    @property
+    def bad_messages(self) -> dict[str, int]:
+        """How many messages per topic were dropped because they were malformed."""
+        return dict(self._bad_messages)
+
+    def sensor_age_s(self, key: str) -> float:
+        """Seconds since the last message on 'odom', 'scan' or 'imu' (inf if none yet)."""
+        latest = self._latest.get(key)
+        return math.inf if latest is None else self._clock() - latest[0]
+
+    # ----- sensors (roslibpy's loop thread) --------------------------------------------------------
+    def _subscribe(self) -> None:
+        converters = {
+            "odom": (self.profile.odom_type, odometry_from_message),
+            "imu": (self.profile.imu_type, imu_from_message),
+            "scan": (self.profile.scan_type, scan_from_message),
+        }
+        for key, (type_name, convert) in converters.items():
+            self._link.subscribe(TOPICS[key], type_name, self._make_callback(key, convert))
+
+    def _make_callback(self, key: str, convert) -> Callable[[dict], None]:
+        def on_message(msg: dict) -> None:
+            arrival = self._clock()
+            try:
+                reading = convert(msg, arrival - self._t0)
+            except (MessageError, TurtlelabError, TypeError, ValueError) as error:
+                self._bad_messages[key] += 1
+                LOGGER.debug("dropped a malformed %s message: %s", TOPICS[key], error)
+                return
+            self._latest[key] = (arrival, reading)
+
+        return on_message
+
+    def _wait_for_sensors(self, timeout_s: float) -> None:
+        deadline = self._clock() + timeout_s
+        while self._clock() < deadline and len(self._latest) < 3:
+            time.sleep(0.01)
+        missing = [TOPICS[k] for k in ("odom", "scan", "imu") if k not in self._latest]
+        if missing:
+            raise RobotConnectionError(
+                f"connected to {self._link.url}, but no valid message arrived on {', '.join(missing)} within "
+                f"{timeout_s:g} s (dropped as malformed: {self._bad_messages}); is the robot's bringup running?"
+            )
+        if self._start is not None:
+            odom0 = self._latest["odom"][1]
+            imu0 = self._latest["imu"][1]
+            # the robot stands at start now:  start = pose_W_odom (+) odom_0
+            self._anchor = (compose(self._start, inverse(odom0.pose)), wrap_angle(self._start[2] - imu0.yaw_rad))
+
+    def _reading(self, key: str):
+        self._check_open()
+        latest = self._latest.get(key)
+        age = self.sensor_age_s(key)
+        if latest is None or age > self._timeouts_s[key]:
+            raise SensorTimeoutError(
+                f"no {TOPICS[key]} message from {self._link.url} for {age:.2f} s (limit {self._timeouts_s[key]:g} s); "
+                "is the robot's bringup still running and the Wi-Fi up?"
+            )
+        return latest[1]
+
+    # ----- safety -----------------------------------------------------------------------------
+    def _safety_problem(self) -> str | None:
+        """Why the robot must not move now, or None."""
+        if not self._link.connected:
+            return f"the connection to {self._link.url} is lost"
+        for key in ("odom", "scan"):
+            age = self.sensor_age_s(key)
+            if age > self._timeouts_s[key]:
+                return f"no {TOPICS[key]} for {age:.2f} s (limit {self._timeouts_s[key]:g} s)"
+        return None
+
+    def _halt(self, reason: str, kind: str = "safety_stop") -> None:
+        """Drop the active command, send zero, and record why."""
+        with self._lock:
+            self._active = (0.0, 0.0)
+            self._last_command = (0.0, 0.0)
+        self._publish(0.0, 0.0)
+        self._record_event(kind, reason=reason)
+        LOGGER.warning("turtlelab stopped the robot: %s", reason)
+
+    def _keep(self) -> None:
+        """The keeper thread: re-publish the active command at ~10 Hz, or stop it."""
+        while not self._stop_keeper.wait(self._republish_period_s):
+            try:
+                self._tick()
+            except Exception:  # the keeper must outlive any one bad tick
+                LOGGER.exception("command keeper tick failed")
+
+    def _tick(self) -> None:
+        with self._lock:
+            command = self._active
+            if command == (0.0, 0.0):
+                return
+            problem = self._safety_problem()
+            expired = not self._sleeping and self._clock() - self._renewed_at > self._deadman_s
+        if problem is not None:
+            self._halt(problem)
+        elif expired:
+            self._halt(f"no new command for {self._deadman_s:g} s (deadman)", kind="deadman")
+        else:
+            self._publish(*command)
+
+    def _publish(self, v_mps: float, w_radps: float) -> bool:
+        msg = cmd_vel_message(v_mps, w_radps, self.profile, stamp_s=time.time())
+        return self._link.publish(TOPICS["cmd_vel"], msg, self._link.generation)
+
+    def _on_connection(self, connected: bool) -> None:
+        """roslibpy's loop thread: the link came up (again) or went down."""
+        if not self._ready:
+            return
+        if connected:
+            # zero first; the old command died with the old connection
+            self._publish(0.0, 0.0)
+            self._record_event("reconnected", url=self._link.url)
+            return
+        with self._lock:
+            was = self._active
+            self._active = (0.0, 0.0)
+            self._last_command = (0.0, 0.0)
+        self._record_event("disconnected", url=self._link.url, command=list(was))
+        LOGGER.warning("lost the connection to %s; the command %s is dropped", self._link.url, was)
