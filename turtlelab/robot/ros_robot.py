@@ -178,6 +178,7 @@ class RosRobot(Robot):
                 self._renewed_at = self._clock()
 
     def _release(self) -> None:
+        self._ready = False  # our own close is no lost connection
         self._stop_keeper.set()
         atexit.unregister(self._atexit)
         if self._keeper.is_alive() and self._keeper is not threading.current_thread():

@@ -1,0 +1,77 @@
+"""Lab notebooks run unchanged on the ros backend, against the virtual TurtleBot3.
+
+The notebook runs under nbval in a fresh kernel (a pytest subprocess, as CI runs the labs),
+with only the environment switched: ``TURTLELAB_BACKEND=ros`` and ``TURTLELAB_ROS_PORT`` of
+a virtual robot served by this process. ``ROS_LABS`` lists the labs that must pass so.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("roslibpy", reason="the ros backend needs roslibpy (the ros extra)")
+nbformat = pytest.importorskip("nbformat", reason="notebooks need nbformat (installed with nbval)")
+from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+# (notebook file name prefix, world the virtual robot serves): the labs that run on the ros backend
+ROS_LABS = [("01", "square")]
+
+
+def run_notebook_on_ros(notebook: Path, world: str, tmp_path: Path) -> subprocess.CompletedProcess:
+    with VirtualTurtleBot(world=world, profile="humble", port=0, seed=1) as bot:
+        env = dict(os.environ, TURTLELAB_BACKEND="ros", TURTLELAB_ROS_HOST="127.0.0.1", TURTLELAB_ROS_PORT=str(bot.port))
+        env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
+        return subprocess.run(
+            [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--nbval-lax", "--rootdir", str(ROOT), str(notebook)],
+            cwd=tmp_path,  # a notebook never depends on the working directory
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=240,
+        )
+
+
+def lab_notebooks():
+    found = []
+    for prefix, world in ROS_LABS:
+        found += [pytest.param(path, world, id=path.stem) for path in sorted((ROOT / "labs").glob(f"{prefix}*.ipynb"))]
+    return found or [pytest.param(None, None, id="no-lab-yet", marks=pytest.mark.skip(reason=f"no lab matching {ROS_LABS} in labs/ yet"))]
+
+
+@pytest.mark.parametrize("notebook, world", lab_notebooks())
+def test_lab_runs_unchanged_on_the_ros_backend(notebook, world, tmp_path):
+    result = run_notebook_on_ros(notebook, world, tmp_path)
+    assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
+
+
+def test_a_lab_style_notebook_runs_with_only_the_environment_switched(tmp_path):
+    """The mechanism itself: a notebook written for the simulator, its claims asserted, on the ros backend."""
+    cells = [
+        "import turtlelab\nfrom turtlelab import move_to\nrobot = turtlelab.connect(world='square', seed=1)",
+        "print(type(robot).__name__)\nassert type(robot).__name__ == 'RosRobot'",
+        (
+            "goal = (1.0, 0.75)\n"
+            "with robot:\n"
+            "    for _ in range(400):\n"
+            "        step = move_to(goal, robot.odometry().pose)\n"
+            "        if step.arrived:\n"
+            "            break\n"
+            "        robot.drive(step.v_mps, step.w_radps)\n"
+            "        robot.sleep(0.1)\n"
+            "assert step.arrived, robot.odometry().pose"
+        ),
+        "robot.close()",
+    ]
+    notebook = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(source) for source in cells])
+    notebook.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    path = tmp_path / "lab_style.ipynb"
+    nbformat.write(notebook, path)
+    result = run_notebook_on_ros(path, "square", tmp_path)
+    assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
+    assert "4 passed" in result.stdout  # every cell ran
