@@ -89,7 +89,7 @@ def _profile(value):
     try:
         return profile_named(name)
     except ConfigError as error:
-        raise ConfigError(f"{error} (from {source})" if source != "profile" else str(error)) from None
+        raise ConfigError(f"{error} (from {PROFILE_ENV})" if source != "profile" else str(error)) from None
 
 
 def _start_pose(world, start) -> np.ndarray | None:
