@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
 import pytest
@@ -24,17 +25,32 @@ ROS_LABS = [("01", "square")]
 
 
 def run_notebook_on_ros(notebook: Path, world: str, tmp_path: Path) -> subprocess.CompletedProcess:
+    """Run ``notebook`` under nbval against a virtual robot; fails unless the kernel really connected to it."""
     with VirtualTurtleBot(world=world, profile="humble", port=0, seed=1) as bot:
         env = dict(os.environ, TURTLELAB_BACKEND="ros", TURTLELAB_ROS_HOST="127.0.0.1", TURTLELAB_ROS_PORT=str(bot.port))
         env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
-        return subprocess.run(
-            [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--nbval-lax", "--rootdir", str(ROOT), str(notebook)],
-            cwd=tmp_path,  # a notebook never depends on the working directory
-            env=env,
-            capture_output=True,
-            text=True,
-            timeout=240,
-        )
+        most_clients, done = [0], threading.Event()
+
+        def count_clients():
+            while not done.wait(0.05):
+                most_clients[0] = max(most_clients[0], bot.client_count)
+
+        watcher = threading.Thread(target=count_clients)
+        watcher.start()
+        try:
+            result = subprocess.run(
+                [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--nbval-lax", "--rootdir", str(ROOT), str(notebook)],
+                cwd=tmp_path,  # a notebook never depends on the working directory
+                env=env,
+                capture_output=True,
+                text=True,
+                timeout=240,
+            )
+        finally:
+            done.set()
+            watcher.join()
+    assert most_clients[0] >= 1, "the notebook never connected to the virtual robot"
+    return result
 
 
 def lab_notebooks():

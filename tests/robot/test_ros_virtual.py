@@ -229,11 +229,28 @@ def test_a_connection_that_cannot_be_made_fails_fast_naming_host_and_port():
     assert time.monotonic() - t0 < 2.0
 
 
-def test_the_scan_arrives_as_the_lds01_sends_it(serve, connect):
-    bot = serve(world="square")
+def corridor_ranges_m(origin, angles_rad, length_m, width_m):
+    """Exact distance from ``origin`` to the walls of the box [0, length] x [0, width] along each angle."""
+    c, s = np.cos(angles_rad), np.sin(angles_rad)
+    with np.errstate(divide="ignore"):
+        to_x = np.where(c > 0, (length_m - origin[0]) / c, np.where(c < 0, -origin[0] / c, np.inf))
+        to_y = np.where(s > 0, (width_m - origin[1]) / s, np.where(s < 0, -origin[1] / s, np.inf))
+    return np.minimum(to_x, to_y)
+
+
+@pytest.mark.parametrize("invalid", [0.0, math.nan, math.inf], ids=["LDS-01 0.0", "LDS-02 NaN", "Gazebo inf"])
+def test_the_scan_arrives_whole_with_invalid_beams_marked(serve, connect, tmp_path, invalid):
+    # an 8 m x 1 m corridor: the beams along it see nothing within 3.5 m, those across it see a wall
+    world = tmp_path / "corridor.toml"
+    world.write_text('name = "corridor"\narena = [8.0, 1.0]\nstart = { x = 0.5, y = 0.5, heading_deg = 0 }\n')
+    bot = serve(world=str(world), noise=False, invalid_range_m=invalid)
     robot = connect(bot)
     scan = robot.scan()
     assert len(scan) == 360 and scan.sensor_offset_m == (-0.032, 0.0)
-    assert scan.angle_increment_rad == pytest.approx(math.radians(1.0), rel=1e-6)
-    assert 0 < scan.valid.sum() < 360  # posts and walls seen, the rest out of range (0.0)
-    assert np.all(scan.ranges_m[~scan.valid] == 0.0)
+    expected_m = corridor_ranges_m((0.5 - 0.032, 0.5), scan.angles_rad, 8.0, 1.0)  # the sensor, 32 mm behind the axle
+    in_range = expected_m <= 3.5
+    assert 0 < in_range.sum() < 360
+    np.testing.assert_array_equal(scan.valid, in_range)
+    np.testing.assert_allclose(scan.ranges_m[in_range], expected_m[in_range], atol=1e-5)  # float32 on the wire
+    bad = scan.ranges_m[~scan.valid]
+    assert np.all(bad == 0.0) if invalid == 0.0 else np.all(np.isnan(bad))  # NaN and inf both arrive as null

@@ -78,7 +78,8 @@ class RosbridgeLink:
         except RuntimeError as error:  # the other Autobahn framework is already bound in this process
             raise RobotConnectionError(f"cannot start roslibpy's {self.transport!r} transport: {error}") from None
         factory = self._ros.factory
-        # WebSocket pings notice a dead Wi-Fi link within ~3 s, not after TCP's minutes
+        # WebSocket pings notice a dead Wi-Fi link within ~3 s, not after TCP's minutes. Ros()
+        # starts connecting at once, so a very fast first connection may open without them.
         factory.setProtocolOptions(autoPingInterval=1.0, autoPingTimeout=2.0)
         self._ros.on("ready", self._on_ready)
         self._ros.on("close", self._on_close)
@@ -91,6 +92,11 @@ class RosbridgeLink:
                 "Is rosbridge_server running on the robot, and is the host reachable from here? "
                 "Set host=/port= or TURTLELAB_ROS_HOST/TURTLELAB_ROS_PORT."
             ) from None
+        with self._lock:
+            # the first "ready" may have fired before our listener was registered
+            if not self._connected:
+                self._generation += 1
+                self._connected = True
 
     def _give_up(self) -> None:
         """Stop roslibpy retrying a connection that never came up, and close it if it comes late."""
