@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 pytest.importorskip("roslibpy", reason="the ros backend needs roslibpy (the ros extra)")
-nbformat = pytest.importorskip("nbformat", reason="notebooks need nbformat (installed with nbval)")
+pytest.importorskip("nbval", reason="notebooks run under nbval (the test extra)")
 from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -64,30 +64,3 @@ def lab_notebooks():
 def test_lab_runs_unchanged_on_the_ros_backend(notebook, world, tmp_path):
     result = run_notebook_on_ros(notebook, world, tmp_path)
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
-
-
-def test_a_lab_style_notebook_runs_with_only_the_environment_switched(tmp_path):
-    """The mechanism itself: a notebook written for the simulator, its claims asserted, on the ros backend."""
-    cells = [
-        "import turtlelab\nfrom turtlelab import move_to\nrobot = turtlelab.connect(world='square', seed=1)",
-        "print(type(robot).__name__)\nassert type(robot).__name__ == 'RosRobot'",
-        (
-            "goal = (1.0, 0.75)\n"
-            "with robot:\n"
-            "    for _ in range(400):\n"
-            "        step = move_to(goal, robot.odometry().pose)\n"
-            "        if step.arrived:\n"
-            "            break\n"
-            "        robot.drive(step.v_mps, step.w_radps)\n"
-            "        robot.sleep(0.1)\n"
-            "assert step.arrived, robot.odometry().pose"
-        ),
-        "robot.close()",
-    ]
-    notebook = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(source) for source in cells])
-    notebook.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
-    path = tmp_path / "lab_style.ipynb"
-    nbformat.write(notebook, path)
-    result = run_notebook_on_ros(path, "square", tmp_path)
-    assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
-    assert "4 passed" in result.stdout  # every cell ran

@@ -91,6 +91,15 @@ def test_an_active_command_is_republished_at_10_hz_while_sleeping(make_robot):
     assert robot.pop_events() == []
 
 
+def test_sleep_paces_wall_time_and_time_follows_it(make_robot):
+    robot, _ = make_robot()
+    t0, wall0 = robot.time(), time.monotonic()
+    robot.sleep(0.2)
+    assert time.monotonic() - wall0 >= 0.2
+    assert robot.time() - t0 == pytest.approx(time.monotonic() - wall0, abs=0.01)
+    assert robot.odometry().stamp_s <= robot.time()  # stamps live in the same clock
+
+
 def test_the_deadman_stops_a_command_that_is_not_renewed(make_robot):
     robot, link = make_robot()
     robot.drive(0.1, 0.0)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -254,3 +255,30 @@ def test_the_scan_arrives_whole_with_invalid_beams_marked(serve, connect, tmp_pa
     np.testing.assert_allclose(scan.ranges_m[in_range], expected_m[in_range], atol=1e-5)  # float32 on the wire
     bad = scan.ranges_m[~scan.valid]
     assert np.all(bad == 0.0) if invalid == 0.0 else np.all(np.isnan(bad))  # NaN and inf both arrive as null
+
+
+def test_a_frozen_robot_is_a_stale_sensor_then_a_dead_link():
+    """The robot's rosbridge hangs (SIGSTOP), the TCP connection stays up: sensors go stale, pings time out."""
+    server = subprocess.Popen(
+        [sys.executable, "-m", "turtlelab.cli", "serve", "--port", "0"], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True
+    )
+    robot = None
+    try:
+        port = int(re.search(r"ws://127\.0\.0\.1:(\d+)", server.stdout.readline()).group(1))
+        robot = turtlelab.connect("ros", port=port)
+        robot.drive(0.1, 0.0)
+        robot.sleep(0.2)
+        os.kill(server.pid, signal.SIGSTOP)
+        frozen_at, first_seen = time.monotonic(), {}
+        while "disconnected" not in first_seen and time.monotonic() - frozen_at < 8.0:
+            for event in robot.pop_events():
+                first_seen.setdefault(event.kind, time.monotonic() - frozen_at)
+            time.sleep(0.02)
+        assert 0.45 < first_seen["safety_stop"] < 0.9  # no /odom for 0.5 s
+        assert first_seen["disconnected"] < 4.0  # WebSocket ping timeout, long before TCP would notice
+    finally:
+        if robot is not None:
+            robot.close()
+        server.kill()
+        server.wait(timeout=10)
+        server.stdout.close()

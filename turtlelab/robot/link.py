@@ -73,16 +73,25 @@ class RosbridgeLink:
     def open(self, timeout_s: float) -> None:
         """Connect; RobotConnectionError naming the URL if that fails within ``timeout_s``."""
         roslibpy = import_roslibpy()
+
+        link = self
+
+        class PreparedRos(roslibpy.Ros):
+            """roslibpy.Ros connects inside its constructor: prepare the factory just before it does."""
+
+            def connect(self):
+                if not getattr(self, "_prepared", False):
+                    self._prepared = True
+                    # WebSocket pings notice a dead Wi-Fi link within ~3 s, not after TCP's minutes
+                    self.factory.setProtocolOptions(autoPingInterval=1.0, autoPingTimeout=2.0)
+                    self.on("ready", link._on_ready)
+                    self.on("close", link._on_close)
+                super().connect()
+
         try:
-            self._ros = roslibpy.Ros(self.host, self.port, transport=self.transport)
+            self._ros = PreparedRos(self.host, self.port, transport=self.transport)
         except RuntimeError as error:  # the other Autobahn framework is already bound in this process
             raise RobotConnectionError(f"cannot start roslibpy's {self.transport!r} transport: {error}") from None
-        factory = self._ros.factory
-        # WebSocket pings notice a dead Wi-Fi link within ~3 s, not after TCP's minutes. Ros()
-        # starts connecting at once, so a very fast first connection may open without them.
-        factory.setProtocolOptions(autoPingInterval=1.0, autoPingTimeout=2.0)
-        self._ros.on("ready", self._on_ready)
-        self._ros.on("close", self._on_close)
         try:
             self._ros.run(timeout=timeout_s)
         except Exception as error:  # roslibpy's RosTimeoutError, or a loop that would not start
@@ -92,11 +101,6 @@ class RosbridgeLink:
                 "Is rosbridge_server running on the robot, and is the host reachable from here? "
                 "Set host=/port= or TURTLELAB_ROS_HOST/TURTLELAB_ROS_PORT."
             ) from None
-        with self._lock:
-            # the first "ready" may have fired before our listener was registered
-            if not self._connected:
-                self._generation += 1
-                self._connected = True
 
     def _give_up(self) -> None:
         """Stop roslibpy retrying a connection that never came up, and close it if it comes late."""
