@@ -20,8 +20,9 @@ pytest.importorskip("nbval", reason="notebooks run under nbval (the test extra)"
 from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
-# (notebook file name prefix, world the virtual robot serves): the labs that run on the ros backend
-ROS_LABS = [("01", "square")]
+# lab notebook -> the world the virtual robot serves to it. Lab 02 passes too (about 20 s: it
+# drives a real-time run); lab 01 keeps the suite fast.
+ROS_LABS = {"01_frames.ipynb": "square"}
 
 
 def run_notebook_on_ros(notebook: Path, world: str, tmp_path: Path) -> subprocess.CompletedProcess:
@@ -53,14 +54,9 @@ def run_notebook_on_ros(notebook: Path, world: str, tmp_path: Path) -> subproces
     return result
 
 
-def lab_notebooks():
-    found = []
-    for prefix, world in ROS_LABS:
-        found += [pytest.param(path, world, id=path.stem) for path in sorted((ROOT / "labs").glob(f"{prefix}*.ipynb"))]
-    return found or [pytest.param(None, None, id="no-lab-yet", marks=pytest.mark.skip(reason=f"no lab matching {ROS_LABS} in labs/ yet"))]
-
-
-@pytest.mark.parametrize("notebook, world", lab_notebooks())
-def test_lab_runs_unchanged_on_the_ros_backend(notebook, world, tmp_path):
+@pytest.mark.parametrize("name, world", ROS_LABS.items())
+def test_lab_runs_unchanged_on_the_ros_backend(name, world, tmp_path):
+    notebook = ROOT / "labs" / name
+    assert notebook.is_file(), f"{name} is listed in ROS_LABS but missing from labs/"
     result = run_notebook_on_ros(notebook, world, tmp_path)
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
