@@ -107,25 +107,17 @@ def main():
     print(f"  peer: lidar_to_grid_map, flood fill         {1e3 * flood:7.2f} ms   ratio peer/turtlelab {flood / ours:5.1f}x")
 
     # the real-time factor of a whole SLAM run: simulated seconds per wall-clock second
-    waypoints = [(0.8, 0.55), (1.5, 0.55), (2.2, 0.95), (1.5, 1.25), (0.5, 1.2), (0.4, 0.6)]
+    waypoints = [(0.8, 0.55), (1.5, 0.55), (2.25, 0.5), (2.2, 0.95), (1.5, 1.25), (0.5, 1.2), (0.4, 0.6)]
     noise = SimNoise(wheel_radius_error=0.01, half_track_error=0.02, gyro_bias_radps=0.005)
     # (the odometry-only drive may not reach every waypoint: it then runs to the 60 s timeout)
     for label, use_slam in (("drive only (odometry)", False), ("drive + SLAM", True)):
         robot = turtlelab.connect(world="parking", seed=1, noise=noise)
         slam = ScanMatchingSlam(OccupancyGrid.covering(robot.world.bounds, resolution_m))
-        todo = list(waypoints)
-
-        def controller(obs):
-            pose = slam(obs) if use_slam else obs.pose
-            while todo:
-                step = turtlelab.move_to(todo[0], pose, turtlelab.Gains(tolerance_m=0.06))
-                if not step.arrived:
-                    return step.v_mps, step.w_radps
-                todo.pop(0)
-            return None
-
+        follower = turtlelab.WaypointFollower(
+            waypoints, turtlelab.Gains(tolerance_m=0.06), pause_s=0.0, keep_scans=False, pose_of=slam if use_slam else None
+        )
         t0 = time.perf_counter()
-        trace = turtlelab.run(robot, controller, max_time_s=60)
+        trace = turtlelab.run(robot, follower, max_time_s=60)
         wall = time.perf_counter() - t0
         extra = f", {len(slam.steps)} scans at {1e3 * wall / max(len(slam.steps), 1):.1f} ms each (incl. the simulator)" if use_slam else ""
         print(f"{label:22s}: {trace.duration_s:5.1f} s simulated in {wall:5.2f} s, real-time factor {trace.duration_s / wall:5.1f}{extra}")

@@ -180,26 +180,16 @@ def test_load_map_reads_a_hand_written_ros_map(tmp_path):
 
 
 # ----- SLAM -----------------------------------------------------------------------------------------------
-WAYPOINTS = [(0.8, 0.55), (1.5, 0.55), (2.2, 0.95)]
+WAYPOINTS = [(0.8, 0.55), (1.5, 0.55), (2.25, 0.5), (2.2, 0.95)]
 
 
 def test_slam_beats_odometry_on_a_seeded_run():
     noise = SimNoise(wheel_radius_error=0.01, half_track_error=0.02, gyro_bias_radps=0.005)
     robot = turtlelab.connect(world="parking", seed=1, noise=noise)
     slam = ScanMatchingSlam(OccupancyGrid.covering(robot.world.bounds))
-    todo = list(WAYPOINTS)
-
-    def controller(obs):
-        pose = slam(obs)
-        while todo:
-            step = turtlelab.move_to(todo[0], pose, turtlelab.Gains(tolerance_m=0.06))
-            if not step.arrived:
-                return step.v_mps, step.w_radps
-            todo.pop(0)
-        return None
-
-    trace = turtlelab.run(robot, controller, max_time_s=30)
-    assert not trace.collided and not todo
+    follower = turtlelab.WaypointFollower(WAYPOINTS, turtlelab.Gains(tolerance_m=0.06), pause_s=0.0, keep_scans=False, pose_of=slam)
+    trace = turtlelab.run(robot, follower, max_time_s=30)
+    assert not trace.collided and follower.all_reached
     odometry = odometry_map(slam.steps, OccupancyGrid.covering(robot.world.bounds))
     truth = {round(t, 6): p for t, p in zip(trace.t_s, trace.truth)}
     slam_error = [np.hypot(*(s.pose[:2] - truth[round(s.stamp_s, 6)][:2])) for s in slam.steps]
@@ -242,6 +232,8 @@ def test_map_quality_of_a_perfect_map():
         (lambda: OccupancyGrid((10, 10), resolution_m=-0.1), "resolution_m"),
         (lambda: OccupancyGrid((10, 10), origin_m=(0, np.nan)), "origin_m"),
         (lambda: OccupancyGrid.covering((1, 1, 0, 2)), "bounds_m"),
+        (lambda: OccupancyGrid.covering((0, 0, 1, 1), margin_m="wide"), "margin_m must be a finite number, got 'wide'"),
+        (lambda: OccupancyGrid.covering((0, 0, 1, 1), margin_m=-0.1), "margin_m must be >= 0, got -0.1"),
         (lambda: SensorModel(p_hit=0.4), "p_hit"),
         (lambda: SensorModel(p_min=0.6), "p_min"),
         (lambda: OccupancyGrid((10, 10)).update([1, 2, 3], (0, 0, 0)), "scan"),
@@ -253,7 +245,14 @@ def test_map_quality_of_a_perfect_map():
         (lambda: icp(np.zeros((5, 2)), LineTarget(_room_points()), (0, 0, 0), prior_information=-np.eye(3)), "prior_information"),
         (lambda: LineTarget(np.zeros((2, 2))), "points_W"),
         (lambda: ScanMatchingSlam("grid"), "grid"),
-        (lambda: ScanMatchingSlam(OccupancyGrid((10, 10)), min_matches=1), "min_matches"),
+        (lambda: ScanMatchingSlam(OccupancyGrid((10, 10)), min_matches=1), "min_matches must be an integer >= 3, got 1"),
+        (lambda: ScanMatchingSlam(OccupancyGrid((10, 10)), min_matches=True), "min_matches must be an integer >= 3, got True"),
+        (lambda: ScanMatchingSlam(OccupancyGrid((10, 10)), normal_neighbours=2.5), "normal_neighbours must be an integer >= 3, got 2.5"),
+        (lambda: LineTarget(_room_points(), k=2), "k must be an integer >= 3, got 2"),
+        (lambda: icp(np.zeros((5, 2)), LineTarget(_room_points()), (0, 0, 0), max_iterations=0), "max_iterations must be an integer >= 1, got 0"),
+        (lambda: icp(np.full((5, 2), np.nan), LineTarget(_room_points()), (0, 0, 0)), r"points_R must hold finite \[x, y\] points only, got 5 row"),
+        (lambda: OccupancyGrid((10, 10)).free(0.0), r"threshold must lie in \(0, 1\), got 0.0"),
+        (lambda: save_map(OccupancyGrid((10, 10)), "m.yaml", occupied_thresh=1.0), r"occupied_thresh must lie in \(0, 1\), got 1.0"),
         (lambda: ScanMatchingSlam(OccupancyGrid((10, 10)), insert_distance_m=-1), "insert_distance_m"),
         (lambda: map_quality(OccupancyGrid((10, 10)), object()), "world"),
     ],
