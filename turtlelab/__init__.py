@@ -27,6 +27,7 @@ from .run import Observation, Trace, run
 from .scan import Scan, SearchBox, closest_point, scan_offset
 from .spec import BURGER, LAB_LIMITS, LDS01, SPEC_LIMITS, LidarSpec, Limits, RobotSpec
 from .trajectory import WaypointFollower, WaypointResult, follow, polyline_waypoints, square_waypoints
+from .worlds import load_world, sim_world
 
 __version__ = "0.1.0"
 
@@ -77,6 +78,9 @@ __all__ = [
     "WaypointFollower",
     "WaypointResult",
     "follow",
+    # worlds: the map of the room on either backend, the simulated world or None
+    "load_world",
+    "sim_world",
     # files
     "data_dir",
     "data_path",
