@@ -19,7 +19,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .._validate import instance_of
 from ..errors import ConfigError
+from ..geometry import distance_to_shapes_m
 from .grid import OccupancyGrid
 
 __all__ = ["MapQuality", "distance_to_world_m", "wall_cells", "map_quality"]
@@ -49,17 +51,7 @@ def distance_to_world_m(points_W, world) -> np.ndarray:
         circles = np.asarray(world.circle_array, dtype=float).reshape(-1, 3)
     except AttributeError:
         raise ConfigError(f"world must have .segments and .circle_array (a turtlelab.sim.World), got {type(world).__name__}") from None
-    points = np.asarray(points_W, dtype=float)
-    p = points.reshape(-1, 1, 2)
-    nearest = np.full(p.shape[0], np.inf)
-    if len(segments):
-        a, e = segments[:, 0], segments[:, 1] - segments[:, 0]
-        u = np.clip(np.einsum("nsi,si->ns", p - a, e) / np.einsum("si,si->s", e, e), 0.0, 1.0)
-        nearest = np.minimum(nearest, np.linalg.norm(p - a - u[..., None] * e, axis=-1).min(axis=1))
-    if len(circles):
-        rim = np.abs(np.linalg.norm(p - circles[:, :2], axis=-1) - circles[:, 2])
-        nearest = np.minimum(nearest, rim.min(axis=1))
-    return nearest.reshape(points.shape[:-1])
+    return distance_to_shapes_m(points_W, segments, circles)
 
 
 def wall_cells(grid: OccupancyGrid, world) -> np.ndarray:
@@ -80,8 +72,7 @@ def _dilate(mask: np.ndarray) -> np.ndarray:
 
 def map_quality(grid: OccupancyGrid, world, *, occupied_threshold: float = 0.65) -> MapQuality:
     """The found and false shares of ``grid`` against ``world`` (see the module docstring)."""
-    if not isinstance(grid, OccupancyGrid):
-        raise ConfigError(f"grid must be a turtlelab.mapping.OccupancyGrid, got {type(grid).__name__}")
+    instance_of("grid", grid, OccupancyGrid, "turtlelab.mapping.OccupancyGrid")
     walls = wall_cells(grid, world)
     occupied = grid.occupied(occupied_threshold)
     n_walls, n_occupied = int(walls.sum()), int(occupied.sum())

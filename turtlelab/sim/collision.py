@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..frames import world_to_robot
+from ..geometry import distance_to_shapes_m, segment_distances_m
 from ..spec import RobotSpec
 
 __all__ = ["footprint_collides", "footprint_rectangle", "clearance_m", "footprint_clearance_m"]
@@ -50,27 +51,7 @@ def footprint_collides(world, pose_WR, spec: RobotSpec) -> bool:
 
 def clearance_m(world, point_W) -> float:
     """Distance [m] from a world point to the nearest segment or circle edge (inf if none)."""
-    best = np.inf
-    point = np.asarray(point_W, dtype=float)
-    if len(world.segments):
-        a, b = world.segments[:, 0], world.segments[:, 1]
-        e = b - a
-        s = np.clip(np.einsum("ij,ij->i", point - a, e) / np.einsum("ij,ij->i", e, e), 0.0, 1.0)
-        best = min(best, float(np.min(np.hypot(*(a + s[:, None] * e - point).T))))
-    if len(world.circle_array):
-        c = world.circle_array
-        best = min(best, float(np.min(np.abs(np.hypot(*(c[:, :2] - point).T) - c[:, 2]))))
-    return best
-
-
-def _point_segment_distance(points, a, b) -> np.ndarray:
-    """(P, S) distance from each point (P, 2) to each segment a (S, 2) -> b (S, 2)."""
-    e = b - a  # (S, 2)
-    d = points[:, None, :] - a[None, :, :]  # (P, S, 2)
-    length2 = np.maximum(np.einsum("ij,ij->i", e, e), 1e-300)
-    # s* = clip((p - a).e / |e|^2, 0, 1): the nearest point of the segment is a + s* e
-    s = np.clip(np.einsum("psk,sk->ps", d, e) / length2, 0.0, 1.0)
-    return np.hypot(*np.moveaxis(d - s[..., None] * e, -1, 0))
+    return float(distance_to_shapes_m(point_W, world.segments, world.circle_array))
 
 
 def _point_rectangle_distance(points, x_min, y_min, x_max, y_max) -> np.ndarray:
@@ -97,7 +78,7 @@ def footprint_clearance_m(world, pose_WR, spec: RobotSpec) -> float:
         b = world_to_robot(world.segments[:, 1], pose_WR)
         corners = np.array([[x_min, y_min], [x_max, y_min], [x_max, y_max], [x_min, y_max]])
         ends = np.concatenate([a, b])
-        best = min(best, float(_point_rectangle_distance(ends, *rect).min()), float(_point_segment_distance(corners, a, b).min()))
+        best = min(best, float(_point_rectangle_distance(ends, *rect).min()), float(segment_distances_m(corners, np.stack([a, b], axis=1)).min()))
     if len(world.circle_array):
         centers = world_to_robot(world.circle_array[:, :2], pose_WR)
         best = min(best, float(np.min(_point_rectangle_distance(centers, *rect) - world.circle_array[:, 2])))

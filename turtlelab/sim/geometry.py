@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..frames import rotation
+from ..geometry import polyline_segments
 
 __all__ = ["Wall", "Box", "Circle", "Goal", "Bay"]
 
@@ -33,10 +34,6 @@ def _rectangle_corners(center, heading_rad: float, length_m: float, width_m: flo
     return half @ rotation(heading_rad).T + np.asarray(center, dtype=float)
 
 
-def _closed_polygon_segments(corners: np.ndarray) -> np.ndarray:
-    return np.stack([corners, np.roll(corners, -1, axis=0)], axis=1)
-
-
 @dataclass(frozen=True)
 class Box:
     """A solid rectangle: ``size`` = (length along the heading, width) [m]."""
@@ -49,7 +46,7 @@ class Box:
         return _rectangle_corners(self.center, self.heading_rad, *self.size)
 
     def segments(self) -> np.ndarray:
-        return _closed_polygon_segments(self.corners())
+        return polyline_segments(self.corners(), closed=True)
 
 
 @dataclass(frozen=True)
