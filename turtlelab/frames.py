@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import ConfigError
+
 __all__ = [
     "wrap_angle",
     "rotation",
@@ -18,6 +20,7 @@ __all__ = [
     "compose",
     "inverse",
     "relative_pose",
+    "interpolate_pose",
 ]
 
 
@@ -72,3 +75,39 @@ def inverse(pose_AB) -> np.ndarray:
 def relative_pose(pose_WA, pose_WB) -> np.ndarray:
     """pose_AB: where B stands seen from A, from both poses in W."""
     return compose(inverse(pose_WA), pose_WB)
+
+
+def interpolate_pose(times_s, poses_WR, t_s) -> np.ndarray:
+    """The pose at time(s) ``t_s``, interpolated between poses (k, 3) recorded at ``times_s`` (k,).
+
+    Between the samples i and i + 1 around t, with  f = (t - t_i) / (t_{i+1} - t_i):
+
+        p(t)     = p_i + f (p_{i+1} - p_i)                     the position on a straight line
+        theta(t) = theta_i + f wrap(theta_{i+1} - theta_i)     the heading along the shorter arc
+
+    Before the first sample it is the first pose, after the last the last (no extrapolation);
+    of samples that share a time, the later one counts. ``times_s`` must not decrease.
+    Returns (3,) for a scalar ``t_s``, (m, 3) for m times.
+    """
+    times = np.asarray(times_s, dtype=float)
+    poses = np.asarray(poses_WR, dtype=float)
+    if times.ndim != 1 or times.size == 0 or not np.all(np.isfinite(times)):
+        raise ConfigError(f"times_s must be a non-empty (k,) array of finite times [s], got {times_s!r}")
+    if poses.shape != (times.size, 3) or not np.all(np.isfinite(poses)):
+        raise ConfigError(f"poses_WR must be a ({times.size}, 3) array of finite poses, one per time, got shape {poses.shape}")
+    if np.any(np.diff(times) < 0.0):
+        raise ConfigError(f"times_s must not decrease, got {times_s!r}")
+    t = np.asarray(t_s, dtype=float)
+    if not np.all(np.isfinite(t)):
+        raise ConfigError(f"t_s must be finite, got {t_s!r}")
+    if times.size == 1:
+        return np.broadcast_to(poses[0], (*t.shape, 3)).copy()
+    # i: the sample at or before t (clipped to the first and the last interval)
+    i = np.clip(np.searchsorted(times, t, side="right") - 1, 0, times.size - 2)
+    t0, t1 = times[i], times[i + 1]
+    span = t1 - t0
+    f = np.clip(np.divide(t - t0, span, out=np.ones(np.shape(span)), where=span > 0.0), 0.0, 1.0)[..., None]
+    p0, p1 = poses[i], poses[i + 1]
+    xy = p0[..., :2] + f * (p1[..., :2] - p0[..., :2])
+    theta = p0[..., 2:] + f * wrap_angle(p1[..., 2:] - p0[..., 2:])
+    return np.concatenate([xy, wrap_angle(theta)], axis=-1)
