@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import reprlib
 
 import numpy as np
 
@@ -36,26 +37,26 @@ def nonnegative_float(name: str, value: object) -> float:
     return number
 
 
+def _vector(name: str, value: object, size: int, what: str) -> np.ndarray:
+    """``value`` as a (size,) float array; ConfigError naming ``what`` unless finite and of that size."""
+    message = f"{name} must be {what} of {size} finite numbers, got {value!r}"
+    try:
+        vector = np.array(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ConfigError(message) from None
+    if vector.shape != (size,) or not np.all(np.isfinite(vector)):
+        raise ConfigError(message)
+    return vector
+
+
 def pose_array(name: str, value: object) -> np.ndarray:
     """``value`` as a (3,) float array [x, y, theta]; ConfigError unless finite and of that shape."""
-    try:
-        pose = np.array(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{name} must be a pose [x, y, theta] of 3 finite numbers, got {value!r}") from None
-    if pose.shape != (3,) or not np.all(np.isfinite(pose)):
-        raise ConfigError(f"{name} must be a pose [x, y, theta] of 3 finite numbers, got {value!r}")
-    return pose
+    return _vector(name, value, 3, "a pose [x, y, theta]")
 
 
 def point_array(name: str, value: object) -> np.ndarray:
     """``value`` as a (2,) float array [x, y]; ConfigError unless finite and of that shape."""
-    try:
-        point = np.array(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{name} must be a point [x, y] of 2 finite numbers, got {value!r}") from None
-    if point.shape != (2,) or not np.all(np.isfinite(point)):
-        raise ConfigError(f"{name} must be a point [x, y] of 2 finite numbers, got {value!r}")
-    return point
+    return _vector(name, value, 2, "a point [x, y]")
 
 
 def probability_float(name: str, value: object) -> float:
@@ -88,3 +89,10 @@ def points_array(name: str, value: object, *, min_points: int = 0) -> np.ndarray
     if points.shape[0] < min_points:
         raise ConfigError(f"{name} must hold at least {min_points} point(s), got {points.shape[0]}")
     return points
+
+
+def instance_of(name: str, value: object, kind: type, public_name: str):
+    """``value`` itself; ConfigError unless it is an instance of ``kind`` (called ``public_name``)."""
+    if not isinstance(value, kind):
+        raise ConfigError(f"{name} must be a {public_name}, got {reprlib.repr(value)} ({type(value).__name__})")
+    return value

@@ -47,7 +47,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import finite_float, positive_float
+from ._validate import finite_float, instance_of, positive_float
 from .errors import ConfigError, TurtlelabError
 from .readings import Imu, Odometry
 from .scan import Scan
@@ -77,9 +77,7 @@ class Robot(abc.ABC):
     """Base of every backend: validation, limits and stop-on-exit, around the hooks below."""
 
     def __init__(self, limits: Limits = LAB_LIMITS):
-        if not isinstance(limits, Limits):
-            raise ConfigError(f"limits must be a turtlelab.Limits, got {limits!r}")
-        self._limits = limits
+        self._limits = instance_of("limits", limits, Limits, "turtlelab.Limits")
         self._last_command = (0.0, 0.0)
         self._closed = False
         self._events: list[Event] = []

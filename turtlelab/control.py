@@ -28,8 +28,7 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from ._validate import finite_float, nonnegative_float, point_array, pose_array, positive_float
-from .errors import ConfigError
+from ._validate import finite_float, instance_of, nonnegative_float, point_array, pose_array, positive_float
 from .frames import world_to_robot
 from .kinematics import unicycle_to_wheels, wheel_speeds_to_angular
 from .spec import BURGER, LAB_LIMITS, Limits
@@ -92,10 +91,8 @@ def move_to(goal_W, pose_WR, gains: Gains = Gains(), limits: Limits = LAB_LIMITS
     """
     goal = point_array("goal_W", goal_W)
     pose = pose_array("pose_WR", pose_WR)
-    if not isinstance(gains, Gains):
-        raise ConfigError(f"gains must be a turtlelab.Gains, got {gains!r}")
-    if not isinstance(limits, Limits):
-        raise ConfigError(f"limits must be a turtlelab.Limits, got {limits!r}")
+    instance_of("gains", gains, Gains, "turtlelab.Gains")
+    instance_of("limits", limits, Limits, "turtlelab.Limits")
     # ^R p = R_z(theta)^T (^I p - ^I Q)
     x_R, y_R = world_to_robot(goal, pose)
     distance = math.hypot(x_R, y_R)

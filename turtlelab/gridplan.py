@@ -25,13 +25,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._validate import point_array, positive_float
-from .errors import ConfigError
+from .errors import ConfigError, TurtlelabError
 
 __all__ = ["ClearanceGrid", "plan_path", "NoPathError"]
 
 
-class NoPathError(ConfigError):
-    """No path keeps the required clearance between the start and the goal."""
+class NoPathError(TurtlelabError, RuntimeError):
+    """No path keeps the required clearance between the start and the goal.
+
+    Not a bad argument (a ConfigError): the arguments were fine, the map just has no way
+    through. Callers that plan on a growing map catch it and try again later.
+    """
 
 
 @dataclass(frozen=True)

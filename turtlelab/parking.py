@@ -22,11 +22,12 @@ from collections import deque
 
 import numpy as np
 
-from ._validate import nonnegative_float, positive_float
+from ._validate import instance_of, nonnegative_float, pose_array, positive_float
 from .bay import check_size, locate_bay
 from .control import Gains, move_to
 from .errors import ConfigError, unknown_name_error
-from .frames import compose, relative_pose, wrap_angle
+from .frames import compose, interpolate_pose, relative_pose, wrap_angle
+from .geometry import polyline_distance_m
 from .gridplan import ClearanceGrid, NoPathError, plan_path
 from .scan import OFFSET_RULES, SearchBox, scan_offset
 from .spec import BURGER, LAB_LIMITS, LDS01, LidarSpec, Limits, RobotSpec
@@ -48,13 +49,9 @@ def report_path(start_W, bay_pose_W, *, approach_m: float = 0.45, turn_m: float 
 
 
 def path_divergence_m(path_W, points_W) -> np.ndarray:
-    """(n,) distance [m] from each point (n, 2) to the polyline ``path_W`` (k, 2)."""
-    path = np.asarray(path_W, dtype=float)
-    p = np.asarray(points_W, dtype=float).reshape(-1, 2)
-    a, e = path[:-1], np.diff(path, axis=0)
-    d = p[:, None, :] - a[None]
-    s = np.clip(np.einsum("nsk,sk->ns", d, e) / np.einsum("sk,sk->s", e, e), 0.0, 1.0)
-    return np.min(np.hypot(*np.moveaxis(d - s[..., None] * e, -1, 0)), axis=1)
+    """(n,) distance [m] from each point (n, 2) to the polyline ``path_W`` (k, 2): how far a
+    driven path strayed from the planned one (``turtlelab.geometry.polyline_distance_m``)."""
+    return polyline_distance_m(np.asarray(points_W, dtype=float).reshape(-1, 2), path_W)
 
 
 def _left(theta: float) -> np.ndarray:
@@ -91,19 +88,19 @@ class ReportParker:
         path = np.asarray(path_W, dtype=float)
         if path.ndim != 2 or path.shape[1] != 2 or len(path) < 2 or not np.all(np.isfinite(path)):
             raise ConfigError(f"path_W must be (k, 2) finite waypoints with k >= 2, got shape {path.shape}")
+        if rule not in OFFSET_RULES:  # fail now, not in the middle of a run
+            raise unknown_name_error("offset rule", rule, OFFSET_RULES)
         self.path = path
-        self.box = box
+        self.box = instance_of("box", box, SearchBox, "turtlelab.SearchBox")
         self.rule = rule
         self.parking_radius_m = nonnegative_float("parking_radius_m", parking_radius_m)
         self.lookahead_m = positive_float("lookahead_m", lookahead_m)
-        self.gains = gains
+        self.gains = instance_of("gains", gains, Gains, "turtlelab.Gains")
         self.scan_stop_s = nonnegative_float("scan_stop_s", scan_stop_s)
-        self.limits = limits
+        self.limits = instance_of("limits", limits, Limits, "turtlelab.Limits")
         self.segment = 0
         self.offsets: list[tuple[float, float, bool]] = []
         self._stop_until: float | None = None
-        if rule not in OFFSET_RULES:  # fail now, not in the middle of a run
-            raise unknown_name_error("offset rule", rule, OFFSET_RULES)
 
     @property
     def goal(self) -> np.ndarray:
@@ -179,9 +176,11 @@ class BayParker:
         map_range_m: float = 1.2,
         give_up_s: float = 10.0,
     ):
-        self.bay_guess = np.array(bay_guess_W, dtype=float).reshape(3)
+        self.bay_guess = pose_array("bay_guess_W", bay_guess_W)
         self.size = check_size(bay_size_m)
-        self.spec, self.lidar, self.limits = spec, lidar, limits
+        self.spec = instance_of("spec", spec, RobotSpec, "turtlelab.RobotSpec")
+        self.lidar = instance_of("lidar", lidar, LidarSpec, "turtlelab.LidarSpec")
+        self.limits = instance_of("limits", limits, Limits, "turtlelab.Limits")
         self.predock_gap_m = nonnegative_float("predock_gap_m", predock_gap_m)
         self.margin_m = nonnegative_float("margin_m", margin_m)
         self.cruise_mps = positive_float("cruise_mps", cruise_mps)
@@ -223,14 +222,7 @@ class BayParker:
     # ----- perception --------------------------------------------------------------------------
     def _pose_at(self, stamp_s: float) -> np.ndarray:
         """Odometry pose at ``stamp_s``, interpolated in the recorded history."""
-        times = [t for t, _ in self._history]
-        if stamp_s <= times[0]:
-            return self._history[0][1]
-        for (t0, p0), (t1, p1) in zip(self._history, list(self._history)[1:]):
-            if t0 <= stamp_s <= t1:
-                f = (stamp_s - t0) / (t1 - t0) if t1 > t0 else 0.0
-                return np.array([*(p0[:2] + f * (p1[:2] - p0[:2])), wrap_angle(p0[2] + f * wrap_angle(p1[2] - p0[2]))])
-        return self._history[-1][1]
+        return interpolate_pose([t for t, _ in self._history], [p for _, p in self._history], stamp_s)
 
     def _perceive(self, obs) -> bool:
         """Use a new scan, if there is one: add its points to the map, refine the bay. True if new."""

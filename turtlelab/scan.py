@@ -8,12 +8,13 @@ Invalid returns arrive differently per driver (LDS-01: 0.0, LDS-02: NaN, Gazebo:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
-from ._validate import finite_float, nonnegative_float, positive_float
+from ._validate import finite_float, instance_of, nonnegative_float, point_array, positive_float
 from .errors import ConfigError, unknown_name_error
 from .frames import robot_to_world
 
@@ -26,7 +27,7 @@ class Scan:
 
     ranges_m: (n,) raw ranges as the driver reported them [m] (invalid ones kept as they came)
     angle_min_rad, angle_increment_rad: beam i at angle_min + i * increment in the sensor frame
-    range_min_m, range_max_m: the sensor's valid window [m]
+    range_min_m, range_max_m: the sensor's valid window [m], finite with 0 <= min < max
     stamp_s: time of the revolution [s]
     sensor_offset_m: (x, y) of the sensor in the robot frame (the Burger's LiDAR sits 32 mm behind the axle)
     """
@@ -43,8 +44,27 @@ class Scan:
         ranges = np.array(self.ranges_m, dtype=float).reshape(-1)
         if ranges.size == 0:
             raise ConfigError("ranges_m must hold at least one beam, got an empty array")
-        if not (np.isfinite(self.angle_increment_rad) and self.angle_increment_rad != 0):
+        try:
+            increment = float(self.angle_increment_rad)
+        except (TypeError, ValueError):
+            increment = math.nan
+        if not (math.isfinite(increment) and increment != 0.0):
             raise ConfigError(f"angle_increment_rad must be finite and non-zero, got {self.angle_increment_rad!r}")
+        # a NaN or inverted range window would silently mark every beam invalid
+        range_min_m = nonnegative_float("range_min_m", self.range_min_m)
+        range_max_m = finite_float("range_max_m", self.range_max_m)
+        if not range_max_m > range_min_m:
+            raise ConfigError(f"range_max_m must exceed range_min_m = {self.range_min_m!r}, got {self.range_max_m!r}")
+        checked = {
+            "angle_min_rad": finite_float("angle_min_rad", self.angle_min_rad),
+            "angle_increment_rad": increment,
+            "range_min_m": range_min_m,
+            "range_max_m": range_max_m,
+            "stamp_s": finite_float("stamp_s", self.stamp_s),
+            "sensor_offset_m": tuple(point_array("sensor_offset_m", self.sensor_offset_m).tolist()),
+        }
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
         ranges.setflags(write=False)
         object.__setattr__(self, "ranges_m", ranges)
 
@@ -199,8 +219,7 @@ def scan_offset(
     """
     if rule not in OFFSET_RULES:
         raise unknown_name_error("offset rule", rule, OFFSET_RULES)
-    if not isinstance(box, SearchBox):
-        raise ConfigError(f"box must be a turtlelab.scan.SearchBox, got {box!r}")
+    instance_of("box", box, SearchBox, "turtlelab.SearchBox")
     driving_m = nonnegative_float("driving_m", driving_m)
     parking_m = nonnegative_float("parking_m", parking_m)
     closest = closest_point(scan, fov_rad)

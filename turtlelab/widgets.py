@@ -27,6 +27,7 @@ from typing import Any
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ._validate import finite_float, positive_float
 from .errors import ConfigError
 
 __all__ = ["TuningPanel", "slider"]
@@ -39,15 +40,25 @@ def _ipywidgets():
 
 
 def slider(value: float, min: float, max: float, step: float | None = None, description: str = ""):
-    """A float slider that reports only when released (each change re-runs a simulation)."""
-    if not min <= value <= max:
+    """A float slider that reports only when released (each change re-runs a simulation).
+
+    Needs finite min < max, min <= value <= max and 0 < step <= max - min (default: a
+    hundredth of the range).
+    """
+    low, high = finite_float("slider min", min), finite_float("slider max", max)
+    if not low < high:
+        raise ConfigError(f"slider min must be less than max, got min={min!r}, max={max!r}")
+    number = finite_float("slider value", value)
+    if not low <= number <= high:
         raise ConfigError(f"slider value must lie in [{min}, {max}], got {value!r}")
-    step = step if step is not None else (max - min) / 100.0
+    increment = (high - low) / 100.0 if step is None else positive_float("slider step", step)
+    if increment > high - low:
+        raise ConfigError(f"slider step must be at most max - min = {high - low:g}, got {step!r}")
     return _ipywidgets().FloatSlider(
-        value=value,
-        min=min,
-        max=max,
-        step=step,
+        value=number,
+        min=low,
+        max=high,
+        step=increment,
         description=description,
         continuous_update=False,
         readout_format=".3g",

@@ -25,9 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import integer_at_least, nonnegative_float, pose_array, positive_float
-from ..errors import ConfigError
-from ..frames import compose, relative_pose, wrap_angle
+from .._validate import instance_of, integer_at_least, nonnegative_float, pose_array, positive_float
+from ..frames import compose, interpolate_pose, relative_pose, wrap_angle
 from ..scan import Scan
 from ..spec import LDS01, LidarSpec
 from .grid import OccupancyGrid
@@ -96,16 +95,12 @@ class ScanMatchingSlam:
         insert_angle_rad: float = 0.2,
         match: bool = True,
     ):
-        if not isinstance(grid, OccupancyGrid):
-            raise ConfigError(f"grid must be a turtlelab.mapping.OccupancyGrid, got {type(grid).__name__}")
-        self.grid = grid
+        self.grid = instance_of("grid", grid, OccupancyGrid, "turtlelab.mapping.OccupancyGrid")
         self.max_distance_m = positive_float("max_distance_m", max_distance_m)
         self.min_matches = integer_at_least("min_matches", min_matches, 3)
         self.max_correction_m = nonnegative_float("max_correction_m", max_correction_m)
         self.max_correction_rad = nonnegative_float("max_correction_rad", max_correction_rad)
-        if not isinstance(lidar, LidarSpec):
-            raise ConfigError(f"lidar must be a turtlelab.LidarSpec, got {type(lidar).__name__}")
-        self.lidar = lidar
+        self.lidar = instance_of("lidar", lidar, LidarSpec, "turtlelab.LidarSpec")
         self.map_sigma_m = positive_float("map_sigma_m", map_sigma_m)
         self.max_match_range_m = positive_float("max_match_range_m", max_match_range_m)
         self.normal_neighbours = integer_at_least("normal_neighbours", normal_neighbours, 3)
@@ -152,8 +147,7 @@ class ScanMatchingSlam:
     # ----- one scan -----------------------------------------------------------------------------
     def update(self, scan: Scan, odometry_pose_WR, stamp_s: float | None = None) -> np.ndarray:
         """Match ``scan`` (taken at odometry pose ``odometry_pose_WR``), insert it, return its pose."""
-        if not isinstance(scan, Scan):
-            raise ConfigError(f"scan must be a turtlelab.Scan, got {type(scan).__name__}")
+        instance_of("scan", scan, Scan, "turtlelab.Scan")
         odometry = pose_array("odometry_pose_WR", odometry_pose_WR)
         prior = self.estimate(odometry)
         # x_k^- = x_{k-1} (+) (o_{k-1}^-1 (+) o_k)
@@ -238,16 +232,9 @@ class ScanMatchingSlam:
     def _odometry_at(self, stamp_s: float) -> np.ndarray | None:
         """Odometry interpolated at ``stamp_s`` from the recent readings (None if too old)."""
         times = np.array([t for t, _ in self._odometry_history])
-        poses = np.array([p for _, p in self._odometry_history])
-        if stamp_s < times[0] - 1e-9 or stamp_s > times[-1] + 1e-9:
-            return None if stamp_s < times[0] - 1e-9 else poses[-1].copy()
-        k = int(np.searchsorted(times, stamp_s - 1e-9))
-        if k == 0 or abs(times[k] - stamp_s) < 1e-9:
-            return poses[k].copy()
-        a = (stamp_s - times[k - 1]) / (times[k] - times[k - 1])
-        step = relative_pose(poses[k - 1], poses[k])
-        return compose(poses[k - 1], a * step)
-
+        if stamp_s < times[0] - 1e-9:
+            return None
+        return interpolate_pose(times, [p for _, p in self._odometry_history], stamp_s)
 
 def odometry_map(steps, grid: OccupancyGrid, **options) -> ScanMatchingSlam:
     """The baseline: the same scans inserted at their odometry poses, without matching.
