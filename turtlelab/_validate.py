@@ -39,13 +39,13 @@ def nonnegative_float(name: str, value: object) -> float:
 
 def _vector(name: str, value: object, size: int, what: str) -> np.ndarray:
     """``value`` as a (size,) float array; ConfigError naming ``what`` unless finite and of that size."""
-    message = f"{name} must be {what} of {size} finite numbers, got {value!r}"
     try:
         vector = np.array(value, dtype=float).reshape(-1)
     except (TypeError, ValueError):
-        raise ConfigError(message) from None
-    if vector.shape != (size,) or not np.all(np.isfinite(vector)):
-        raise ConfigError(message)
+        vector = None
+    if vector is None or vector.shape != (size,) or not np.all(np.isfinite(vector)):
+        # the message is built only on failure: formatting an array costs more than the check
+        raise ConfigError(f"{name} must be {what} of {size} finite numbers, got {value!r}")
     return vector
 
 
