@@ -44,13 +44,16 @@ def free_poses(world, spec, n: int, seed: int) -> np.ndarray:
 
 
 def crowded(world, n_boxes: int, seed: int):
-    """``world`` with ``n_boxes`` more 10 cm boxes strewn over it (4 segments each)."""
+    """``world`` with ``n_boxes`` more 10 cm boxes strewn over it (4 segments each), clear of the start."""
     rng = np.random.default_rng(seed)
     x_min, y_min, x_max, y_max = world.bounds
-    extra = tuple(
-        Box((float(rng.uniform(x_min + 0.1, x_max - 0.1)), float(rng.uniform(y_min + 0.1, y_max - 0.1))), (0.1, 0.1), float(rng.uniform(-np.pi, np.pi)))
-        for _ in range(n_boxes)
-    )
+    extra = []
+    while len(extra) < n_boxes:
+        center = (float(rng.uniform(x_min + 0.1, x_max - 0.1)), float(rng.uniform(y_min + 0.1, y_max - 0.1)))
+        heading = float(rng.uniform(-np.pi, np.pi))
+        if np.hypot(center[0] - world.start[0], center[1] - world.start[1]) > 0.3:
+            extra.append(Box(center, (0.1, 0.1), heading))
+    extra = tuple(extra)
     return dataclasses.replace(world, name=f"{world.name}_{n_boxes}_boxes", boxes=world.boxes + extra)
 
 
