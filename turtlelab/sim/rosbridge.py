@@ -165,25 +165,32 @@ class _Subscription:
         self.queue = collections.deque(self.queue, maxlen=self.queue_length) if self.queue_length else collections.deque()
 
     def offer(self, text: str) -> None:
-        now = time.monotonic()
-        # a message inside the throttle window is dropped, or queued when a queue was asked for
-        if now - self.last_sent >= self.throttle_s:
-            self.last_sent = now
-            self.session.send(text)
-        elif self.queue_length > 0:
-            self.queue.append(text)
-            if not self.flush_scheduled:
-                self.flush_scheduled = True
-                self.session.graph.call_later(self.last_sent + self.throttle_s - now, self.flush)
+        if self.queue_length == 0:
+            # no queue: a message inside the throttle window is dropped
+            now = time.monotonic()
+            if now - self.last_sent >= self.throttle_s:
+                self.last_sent = now
+                self.session.send(text)
+            return
+        # a queue: the newest queue_length messages wait their turn, oldest first, one per window;
+        # a message never overtakes an older one still waiting (a late timer under load must not reorder)
+        self.queue.append(text)
+        self._drain()
 
     def flush(self) -> None:
         self.flush_scheduled = False
-        if self.queue and not self.session.closed:
-            self.last_sent = time.monotonic()
+        if not self.session.closed:
+            self._drain()
+
+    def _drain(self) -> None:
+        """Send the oldest waiting message if the window is open; wake up again when it next opens."""
+        now = time.monotonic()
+        if self.queue and now - self.last_sent >= self.throttle_s:
+            self.last_sent = now
             self.session.send(self.queue.popleft())
-            if self.queue:
-                self.flush_scheduled = True
-                self.session.graph.call_later(self.throttle_s, self.flush)
+        if self.queue and not self.flush_scheduled:
+            self.flush_scheduled = True
+            self.session.graph.call_later(self.last_sent + self.throttle_s - now, self.flush)
 
 
 def _check_fields(msg: dict, required: tuple[tuple[str, type | tuple], ...], optional: tuple[tuple[str, type | tuple], ...] = ()) -> None:

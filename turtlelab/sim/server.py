@@ -416,7 +416,9 @@ class VirtualTurtleBot:
                 outgoing.append(("/sim/events", {"data": json.dumps(record)}))
 
             if robot.time() + 1e-9 >= self._next_scan_s:
-                self._next_scan_s += robot.lidar.period_s
+                # the next revolution after now: one scan per revolution, also after time jumped
+                period_s = robot.lidar.period_s
+                self._next_scan_s = (math.floor(robot.time() / period_s + 1e-9) + 1) * period_s
                 if graph.has_subscribers("/scan"):
                     outgoing.append(("/scan", self._scan_message(robot.scan())))
             if self._due("/odom", p.odom_hz):
