@@ -3,6 +3,10 @@
 The oracle is the rosbags typestores (the official noetic, humble and jazzy definitions),
 independent of the hand-written definitions the server uses. Also checked here: the
 TurtleBot3's quirks in the values, and the ``turtlelab serve`` command end to end.
+
+Nothing here depends on timing: each test waits for the messages it needs, with timeouts
+generous enough for a loaded machine. Servers that only have to show their messages run
+faster than real time, so the 1 Hz battery does not keep the suite waiting.
 """
 
 from __future__ import annotations
@@ -35,6 +39,8 @@ TOPICS = {
     "/battery_state": "sensor_msgs/msg/BatteryState",
     "/sim/ground_truth": "nav_msgs/msg/Odometry",
 }
+TIMEOUT_S = 10.0  # how long anything may take on a loaded machine before a test gives up
+FAST = 5.0  # real_time_factor of servers whose timing is not under test
 _INTS = {"int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64", "byte", "char"}
 
 
@@ -85,13 +91,13 @@ def check_field(value, node: str, detail, store, ros1: bool, path: str) -> None:
 
 @contextlib.contextmanager
 def subscribed(bot, *topics):
-    with connect(bot.url, open_timeout=5) as ws:
+    with connect(bot.url, open_timeout=TIMEOUT_S) as ws:
         for topic in topics:
             ws.send(json.dumps({"op": "subscribe", "topic": topic}))
         yield ws
 
 
-def first_messages(bot, topics, timeout_s=3.0) -> dict[str, dict]:
+def first_messages(bot, topics, timeout_s=TIMEOUT_S) -> dict[str, dict]:
     got: dict[str, dict] = {}
     with subscribed(bot, *topics) as ws:
         end = time.monotonic() + timeout_s
@@ -104,7 +110,7 @@ def first_messages(bot, topics, timeout_s=3.0) -> dict[str, dict]:
 @pytest.mark.parametrize("profile", ["noetic", "humble", "jazzy"])
 def test_every_topic_matches_the_official_definition(profile):
     store = typestore(profile)
-    with VirtualTurtleBot("square", profile=profile, seed=2, port=0) as bot:
+    with VirtualTurtleBot("square", profile=profile, seed=2, port=0, real_time_factor=FAST) as bot:
         messages = first_messages(bot, list(TOPICS))
     for topic, type_name in TOPICS.items():
         check_shape(messages[topic], type_name, store, ros1=profile == "noetic", path=topic)
@@ -143,14 +149,13 @@ def test_lds01_scan_conventions():
 
 @pytest.mark.parametrize("profile", ["noetic", "humble"])
 def test_joint_state_velocity_units_and_battery_percentage(profile):
-    with VirtualTurtleBot("empty", profile=profile, noise=False, seed=1, port=0) as bot:
+    with VirtualTurtleBot("empty", profile=profile, noise=False, seed=1, port=0, real_time_factor=FAST) as bot:
         with subscribed(bot, "/joint_states", "/battery_state") as ws:
             ws.send(json.dumps({"op": "publish", "topic": "/cmd_vel", "msg": {"linear": {"x": 0.1}}}))
-            time.sleep(0.3)
             joints = battery = None
-            end = time.monotonic() + 3
-            while (joints is None or battery is None) and time.monotonic() < end:
-                message = json.loads(ws.recv(timeout=3))
+            end = time.monotonic() + TIMEOUT_S
+            while joints is None or battery is None:
+                message = json.loads(ws.recv(timeout=max(end - time.monotonic(), 0.001)))
                 if message["topic"] == "/joint_states" and message["msg"]["velocity"][0] > 0:
                     joints = message["msg"]
                 if message["topic"] == "/battery_state":
@@ -169,10 +174,10 @@ def test_odometry_and_ground_truth_agree_on_a_perfect_robot():
     with VirtualTurtleBot("square", profile="humble", noise=False, seed=1, port=0) as bot:
         with subscribed(bot, "/odom", "/sim/ground_truth") as ws:
             ws.send(json.dumps({"op": "publish", "topic": "/cmd_vel", "msg": {"linear": {"x": 0.1}, "angular": {"z": 0.5}}}))
-            end = time.monotonic() + 3
+            end = time.monotonic() + TIMEOUT_S
             pair = None
-            while pair is None and time.monotonic() < end:
-                message = json.loads(ws.recv(timeout=3))
+            while pair is None:
+                message = json.loads(ws.recv(timeout=max(end - time.monotonic(), 0.001)))
                 msg = message["msg"]
                 if msg["twist"]["twist"]["angular"]["z"] > 0:
                     stamp = (msg["header"]["stamp"]["sec"], msg["header"]["stamp"]["nanosec"])
@@ -201,9 +206,9 @@ def test_serve_command_end_to_end():
         line = process.stdout.readline()
         assert "virtual TurtleBot3 (jazzy, world parking) on ws://127.0.0.1:" in line
         url = line.split(" on ")[1].split(";")[0]
-        with connect(url, open_timeout=5) as ws:
+        with connect(url, open_timeout=TIMEOUT_S) as ws:
             ws.send(json.dumps({"op": "call_service", "service": "/rosapi/topic_type", "args": {"topic": "/cmd_vel"}}))
-            assert json.loads(ws.recv(timeout=3))["values"] == {"type": "geometry_msgs/msg/TwistStamped"}
+            assert json.loads(ws.recv(timeout=TIMEOUT_S))["values"] == {"type": "geometry_msgs/msg/TwistStamped"}
         process.send_signal(signal.SIGINT)
         assert process.wait(timeout=10) == 0
     finally:

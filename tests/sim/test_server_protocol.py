@@ -4,6 +4,13 @@ A raw WebSocket client (websockets' sync client) talks JSON to a server on an ep
 port. Errors are checked where the reference puts them: in the server's log, with the
 connection still open. A service call after the bad input is the barrier that proves it:
 the session answers messages in order.
+
+The server runs in real time, and these tests must hold on a loaded machine too: rates are
+checked from the messages' stamps (simulated time), never from arrival times; motion from
+simulated time; throttling by the order of messages around a barrier and by counts that a
+working throttle can never exceed; waits poll for a condition with a generous timeout
+rather than sleep a fixed time and hope. ``stall`` freezes the server's clock, as a
+starved CPU does, to test what happens after it.
 """
 
 from __future__ import annotations
@@ -14,6 +21,7 @@ import logging
 import math
 import time
 
+import numpy as np
 import pytest
 
 pytest.importorskip("websockets")
@@ -24,6 +32,7 @@ from turtlelab.errors import ConfigError  # noqa: E402
 from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
 
 LOGGER = "turtlelab.sim.server"
+TIMEOUT_S = 10.0  # how long anything may take on a loaded machine before a test gives up
 
 
 def _no_nan(token):
@@ -44,7 +53,7 @@ class Client:
     def send_raw(self, frame) -> None:
         self.ws.send(frame)
 
-    def recv(self, timeout_s: float = 3.0) -> dict:
+    def recv(self, timeout_s: float = TIMEOUT_S) -> dict:
         return json.loads(self.ws.recv(timeout=timeout_s), parse_constant=_no_nan)
 
     def collect(self, duration_s: float) -> list[dict]:
@@ -57,12 +66,31 @@ class Client:
                 break
         return out
 
-    def next_on(self, topic: str, timeout_s: float = 3.0) -> dict:
+    def next_on(self, topic: str, timeout_s: float = TIMEOUT_S) -> dict:
         end = time.monotonic() + timeout_s
         while True:
             message = self.recv(max(end - time.monotonic(), 0.001))
             if message.get("topic") == topic:
                 return message
+
+    def take(self, topic: str, count: int, timeout_s: float = TIMEOUT_S) -> list[dict]:
+        """The next ``count`` messages on ``topic`` (others skipped), however long they take up to ``timeout_s``."""
+        end = time.monotonic() + timeout_s
+        return [self.next_on(topic, max(end - time.monotonic(), 0.001)) for _ in range(count)]
+
+    def take_each(self, counts: dict[str, int], timeout_s: float = TIMEOUT_S) -> dict[str, list[dict]]:
+        """The next ``counts[topic]`` messages on each topic, gathered in one pass."""
+        end = time.monotonic() + timeout_s
+        got: dict[str, list[dict]] = {topic: [] for topic in counts}
+        while any(len(got[topic]) < n for topic, n in counts.items()):
+            message = self.recv(max(end - time.monotonic(), 0.001))
+            if len(got.get(message.get("topic"), counts)) < counts.get(message.get("topic"), 0):
+                got[message["topic"]].append(message)
+        return got
+
+    def publish_together(self, topic: str, messages: list[dict]) -> None:
+        """Several publishes in one frame: the server handles them in one go, microseconds apart."""
+        self.send_raw("".join(json.dumps({"op": "publish", "topic": topic, "msg": m}) for m in messages))
 
     def call(self, service: str, args=None, **extra) -> dict:
         """call_service and wait for its reply, skipping topic traffic."""
@@ -72,7 +100,7 @@ class Client:
         if args is not None:
             message["args"] = args
         self.send(**message)
-        end = time.monotonic() + 3.0
+        end = time.monotonic() + TIMEOUT_S
         while True:
             reply = self.recv(max(end - time.monotonic(), 0.001))
             if reply.get("op") == "service_response" and reply.get("id") == cid:
@@ -84,7 +112,7 @@ class Client:
         cid = f"barrier:{self._ids}"
         self.send(op="call_service", service="/rosapi/services", id=cid)
         seen = []
-        end = time.monotonic() + 3.0
+        end = time.monotonic() + TIMEOUT_S
         while True:
             message = self.recv(max(end - time.monotonic(), 0.001))
             if message.get("id") == cid:
@@ -129,46 +157,120 @@ def errors(caplog) -> list[str]:
     return [r.getMessage() for r in caplog.records if r.name.startswith(LOGGER) and r.levelno >= logging.ERROR]
 
 
+def time_jumps(caplog) -> int:
+    """How often the server fell so far behind real time that simulated time jumped (it logs each)."""
+    return sum(1 for r in caplog.records if r.name.startswith(LOGGER) and "simulated time jumps" in r.getMessage())
+
+
+def stamp_s(message: dict) -> float:
+    """The header stamp of a published message [s of ROS time]."""
+    stamp = message["msg"]["header"]["stamp"]
+    return stamp["sec"] + 1e-9 * stamp["nanosec"] if "sec" in stamp else stamp["secs"] + 1e-9 * stamp["nsecs"]
+
+
+def wait_for(condition, what: str, timeout_s: float = TIMEOUT_S) -> None:
+    """Poll ``condition()`` until it holds; fail naming ``what`` after ``timeout_s``."""
+    end = time.monotonic() + timeout_s
+    while not condition():
+        if time.monotonic() > end:
+            raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
+        time.sleep(0.005)
+
+
+def sim_pose(bot) -> tuple[float, np.ndarray]:
+    """(simulated time [s], true pose) read at one instant: no clock step between the two."""
+    while True:
+        t_s = bot.sim_time()
+        pose = bot.true_pose()
+        if bot.sim_time() == t_s:
+            return t_s, pose
+
+
+def wait_sim(bot, duration_s: float) -> None:
+    """Wait until ``duration_s`` of simulated time has passed, however long that takes in wall time."""
+    t_end = bot.sim_time() + duration_s
+    wait_for(lambda: bot.sim_time() >= t_end, f"{duration_s} s of simulated time")
+
+
+def stall(bot, duration_s: float) -> None:
+    """Freeze the server's clock for ``duration_s`` of wall time, as a starved CPU would."""
+    with bot._lock:  # every clock step takes this lock: the server's loop waits inside its next step
+        time.sleep(duration_s)
+
+
+def assert_on_grid(stamps: list[float], period_s: float, jumps: int) -> None:
+    """Consecutive stamps exactly one period apart; only a logged time jump may skip whole periods."""
+    gaps = np.diff(stamps) / period_s
+    assert np.allclose(gaps, np.round(gaps), atol=1e-4) and np.all(np.round(gaps) >= 1), gaps * period_s
+    assert np.count_nonzero(np.round(gaps) != 1) <= jumps, gaps * period_s
+
+
 # ----- subscribe / unsubscribe --------------------------------------------------------------------------
-def test_subscribe_delivers_odom_and_scan_at_their_rates(serve, client):
+def test_subscribe_delivers_odom_and_scan_at_their_rates(serve, client, caplog):
+    wall_before_s = time.time()
     bot = serve("humble")
     c = client(bot)
     c.send(op="subscribe", topic="/odom", id="odom")
     c.send(op="subscribe", topic="/scan", type="sensor_msgs/msg/LaserScan")
-    messages = c.collect(1.0)
-    odom = [m for m in messages if m.get("topic") == "/odom"]
-    scans = [m for m in messages if m.get("topic") == "/scan"]
+    got = c.take_each({"/odom": 8, "/scan": 3})
+    odom, scans = got["/odom"], got["/scan"]
+    wall_after_s = time.time()
     assert all(m["op"] == "publish" and set(m) == {"op", "topic", "msg"} for m in odom + scans)
-    assert 8 <= len(odom) <= 22 and 2 <= len(scans) <= 6  # about 20 and 5 in a second of wall time
-    # the rates themselves, in ROS time: /odom at 20 Hz on ROS 2, the LDS-01 turning at 5 Hz
+    # the rates, in ROS time: /odom at 20 Hz on ROS 2, the LDS-01 turning at 5 Hz
     for messages_on, period_s in ((odom, 0.05), (scans, 0.2)):
-        stamps = [m["msg"]["header"]["stamp"]["sec"] + 1e-9 * m["msg"]["header"]["stamp"]["nanosec"] for m in messages_on]
-        gaps = [b - a for a, b in zip(stamps, stamps[1:])]
-        assert gaps == pytest.approx([period_s] * len(gaps), abs=1e-5)
-    assert abs(stamps[-1] - time.time()) < 1.0  # ROS time tracks the wall clock
+        assert_on_grid([stamp_s(m) for m in messages_on], period_s, time_jumps(caplog))
+    # ROS time is the wall clock: from the server's start on, never ahead of now
+    stamps = [stamp_s(m) for m in odom + scans]
+    assert wall_before_s - 1e-3 <= min(stamps) and max(stamps) <= wall_after_s + 1e-3
 
 
 def test_subscribe_throttle_rate_drops_messages_inside_the_window(serve, client):
     bot = serve("humble")
     c = client(bot)
-    c.send(op="subscribe", topic="/odom", throttle_rate=200)
-    odom = [m for m in c.collect(1.2) if m.get("topic") == "/odom"]
-    stamps = [m["msg"]["header"]["stamp"]["sec"] + 1e-9 * m["msg"]["header"]["stamp"]["nanosec"] for m in odom]
-    assert 4 <= len(odom) <= 7  # 20 Hz throttled to at most one per 0.2 s
-    gaps = [b - a for a, b in zip(stamps, stamps[1:])]
-    assert min(gaps) >= 0.2 - 0.051  # dropped, not delivered late: each message is a fresh one
-    assert max(gaps) < 0.35
+    c.send(op="advertise", topic="/chatter", type="std_msgs/String")
+    c.send(op="subscribe", topic="/chatter", throttle_rate=500)
+    c.barrier()
+    c.publish_together("/chatter", [{"data": "a"}, {"data": "b"}, {"data": "c"}])
+    assert [m["msg"]["data"] for m in c.barrier()] == ["a"]  # b and c came inside a's window
+    time.sleep(0.5)  # a's window has closed: it opened before the barrier's reply was sent
+    c.send(op="publish", topic="/chatter", msg={"data": "d"})
+    assert [m["msg"]["data"] for m in c.barrier()] == ["d"]  # b and c were dropped, not sent late
 
 
 def test_throttle_with_queue_length_delivers_the_newest_late(serve, client):
     bot = serve("humble")
     c = client(bot)
+    c.send(op="advertise", topic="/chatter", type="std_msgs/String")
+    c.send(op="subscribe", topic="/chatter", throttle_rate=500, queue_length=1)
+    c.barrier()
+    sent_at_s = time.monotonic()
+    c.publish_together("/chatter", [{"data": "a"}, {"data": "b"}, {"data": "c"}])
+    assert [m["msg"]["data"] for m in c.barrier()] == ["a"]  # b and c wait for the window to open
+    late = c.next_on("/chatter")
+    assert late["msg"]["data"] == "c"  # the newest: in a queue of one, c pushed b out
+    assert time.monotonic() - sent_at_s >= 0.5  # held back until a's window closed
+
+
+def test_a_late_flush_never_lets_a_newer_message_overtake_a_queued_one(serve, client):
+    bot = serve("humble")
+    c = client(bot)
     c.send(op="subscribe", topic="/odom", throttle_rate=300, queue_length=1)
-    odom = [m for m in c.collect(1.25) if m.get("topic") == "/odom"]
-    assert 3 <= len(odom) <= 6
-    received_at_s = time.time()
-    last = odom[-1]["msg"]["header"]["stamp"]
-    assert received_at_s - (last["sec"] + 1e-9 * last["nanosec"]) < 0.5
+    c.next_on("/odom")
+    time.sleep(0.12)  # a newer /odom waits in the queue for the window to open...
+    stall(bot, 0.6)  # ...and the flush comes late, after the server's next message
+    stamps = [stamp_s(m) for m in c.take("/odom", 3)]
+    assert np.all(np.diff(stamps) > 0), stamps  # in order: each message newer than the one before
+
+
+def test_after_a_time_jump_each_revolution_is_scanned_once(serve, client, caplog):
+    bot = serve("humble")
+    c = client(bot)
+    c.send(op="subscribe", topic="/scan")
+    before = stamp_s(c.next_on("/scan"))
+    stall(bot, 0.8)  # beyond what the server replays: simulated time jumps
+    after = [stamp_s(m) for m in c.take("/scan", 3)]
+    assert time_jumps(caplog) >= 1
+    assert_on_grid([before, *after], 0.2, time_jumps(caplog))  # no revolution sent twice
 
 
 def test_unsubscribe_stops_delivery(serve, client):
@@ -181,30 +283,37 @@ def test_unsubscribe_stops_delivery(serve, client):
     assert [m for m in c.collect(0.3) if m.get("topic") == "/odom"] == []
 
 
-def test_unsubscribe_by_id_keeps_the_other_subscription(serve, client):
+def test_unsubscribe_by_id_keeps_the_other_subscription(serve, client, caplog):
     bot = serve("humble")
     c = client(bot)
     c.send(op="subscribe", topic="/odom", id="fast")
     c.send(op="subscribe", topic="/odom", id="slow", throttle_rate=500)
-    fast = [m for m in c.collect(0.5) if m.get("topic") == "/odom"]
+    # the fastest subscription sets the rate: every /odom message, 0.05 s apart
+    assert_on_grid([stamp_s(m) for m in c.take("/odom", 6)], 0.05, time_jumps(caplog))
+    unsubscribed_at_s = time.monotonic()
     c.send(op="unsubscribe", topic="/odom", id="fast")
     c.barrier()
-    slow = [m for m in c.collect(1.05) if m.get("topic") == "/odom"]
-    assert len(fast) >= 7  # the fastest subscription sets the rate
-    assert 1 <= len(slow) <= 3  # only the 500 ms one is left
+    slow = [c.next_on("/odom")]  # the 500 ms one is still there...
+    slow += [m for m in c.collect(0.6) if m.get("topic") == "/odom"]
+    window_s = time.monotonic() - unsubscribed_at_s
+    # ...alone: everything after the barrier was sent after the unsubscribe, at least 0.5 s apart
+    assert len(slow) <= math.floor(window_s / 0.5) + 1, (len(slow), window_s)
 
 
 # ----- publish -----------------------------------------------------------------------------------------
 def test_publish_cmd_vel_drives_the_robot(serve, client):
     bot = serve("humble", noise=False)
     c = client(bot)
-    start = bot.true_pose()
     c.send(op="publish", topic="/cmd_vel", msg={"linear": {"x": 0.1, "y": 0.0, "z": 0.0}, "angular": {"x": 0.0, "y": 0.0, "z": 0.0}})
     c.barrier()
     assert bot.command() == (0.1, 0.0)
-    time.sleep(0.5)
-    moved = bot.true_pose() - start
-    assert 0.03 < moved[0] < 0.08 and abs(moved[1]) < 1e-9  # about 0.1 m/s for 0.5 s
+    t1_s, pose1 = sim_pose(bot)
+    wait_sim(bot, 0.3)
+    t2_s, pose2 = sim_pose(bot)
+    # a perfect robot: straight ahead at exactly 0.1 m/s of simulated time
+    ahead = np.array([math.cos(pose1[2]), math.sin(pose1[2]), 0.0])
+    assert pose2 == pytest.approx(pose1 + 0.1 * (t2_s - t1_s) * ahead, abs=1e-9)
+    assert t2_s - t1_s >= 0.3
 
 
 def test_publish_fills_missing_fields_and_casts_ints_to_float(serve, client):
@@ -334,8 +443,7 @@ def test_sim_reset_service_puts_the_robot_back(serve, client):
     c = client(bot)
     start = bot.true_pose()
     c.send(op="publish", topic="/cmd_vel", msg={"linear": {"x": 0.15}})
-    time.sleep(0.4)
-    assert bot.true_pose()[0] > start[0] + 0.03
+    wait_for(lambda: bot.true_pose()[0] > start[0] + 0.03, "the robot to drive 3 cm")
     assert c.call("/sim/reset") == {"op": "service_response", "service": "/sim/reset", "values": {}, "result": True, "id": "call:1"}
     assert bot.true_pose() == pytest.approx(start) and bot.command() == (0.0, 0.0)
 
@@ -359,7 +467,7 @@ def test_client_advertised_service_is_called_through_the_server(serve, client):
 def test_nan_and_inf_travel_as_null(serve, client, tmp_path):
     void = tmp_path / "void.toml"
     void.write_text('name = "void"\n')  # nothing for the LiDAR to see
-    bot = serve("humble", world=str(void), invalid_range_m=math.nan)
+    bot = serve("humble", world=str(void), invalid_range_m=math.nan, real_time_factor=5.0)  # the battery reports at 1 Hz
     c = client(bot)
     c.send(op="subscribe", topic="/scan")
     c.send(op="subscribe", topic="/battery_state")
@@ -447,12 +555,9 @@ def test_several_clients_at_once_and_one_dropping_out(serve, client):
     for c in clients:
         assert c.next_on("/odom")["msg"]["child_frame_id"] == "base_footprint"
     clients[0].ws.close()
-    deadline = time.monotonic() + 3
-    while bot.client_count != 2 and time.monotonic() < deadline:
-        time.sleep(0.02)
-    assert bot.client_count == 2
-    for c in clients[1:]:
-        assert len([m for m in c.collect(0.3) if m.get("topic") == "/odom"]) >= 3
+    wait_for(lambda: bot.client_count == 2, "the server to notice the closed connection")
+    for c in clients[1:]:  # the others are still served, message after message
+        assert_on_grid([stamp_s(m) for m in c.take("/odom", 4)], 0.05, jumps=1)
 
 
 def test_ros2_robot_keeps_driving_when_its_client_disappears(serve):
@@ -461,27 +566,41 @@ def test_ros2_robot_keeps_driving_when_its_client_disappears(serve):
     c.send(op="publish", topic="/cmd_vel", msg={"linear": {"x": 0.1}})
     c.barrier()
     c.ws.close()  # the laptop is gone; nobody stops the robot
-    time.sleep(0.8)
-    assert bot.client_count == 0
+    wait_for(lambda: bot.client_count == 0, "the server to notice the closed connection")
+    wait_sim(bot, 0.6)  # longer than the ROS 1 firmware's 0.5 s timeout
     assert bot.command() == (0.1, 0.0)
-    x = bot.true_pose()[0]
-    time.sleep(0.2)
-    assert bot.true_pose()[0] > x + 0.01
+    t1_s, pose1 = sim_pose(bot)
+    wait_sim(bot, 0.1)
+    t2_s, pose2 = sim_pose(bot)
+    assert pose2[0] - pose1[0] == pytest.approx(0.1 * (t2_s - t1_s), abs=1e-9) and t2_s > t1_s
 
 
-def test_noetic_robot_stops_half_a_second_after_the_last_command(serve, client):
+def test_noetic_robot_stops_half_a_second_after_the_last_command(serve, client, caplog):
     bot = serve("noetic", noise=False)
     c = client(bot)
+    c.send(op="subscribe", topic="/odom")
+    c.next_on("/odom")
     c.send(op="publish", topic="/cmd_vel", msg={"linear": {"x": 0.1}})
-    c.barrier()
-    assert bot.command() == (0.1, 0.0)
-    time.sleep(0.3)
-    assert bot.command() == (0.1, 0.0)  # still inside the 0.5 s
-    time.sleep(0.5)
+    # the firmware's timeline, read from /odom at 30 Hz: still, driving, then stopped for good
+    speeds_and_stamps = []
+    while len(speeds_and_stamps) < 5 or speeds_and_stamps[-5][0] == 0.0 or speeds_and_stamps[-1][0] != 0.0:
+        message = c.next_on("/odom")
+        speeds_and_stamps.append((message["msg"]["twist"]["twist"]["linear"]["x"], stamp_s(message)))
+        assert len(speeds_and_stamps) < 200, "the robot never started or never stopped"
+    speeds = [v for v, _ in speeds_and_stamps]
+    first_moving = speeds.index(0.1)
+    first_stopped = speeds.index(0.0, first_moving)
+    assert set(speeds[first_moving:first_stopped]) == {0.1} and set(speeds[first_stopped:]) == {0.0}
+    driven_s = speeds_and_stamps[first_stopped][1] - speeds_and_stamps[first_moving][1]
+    # 0.5 s, to within one /odom period and two clock steps (when the command came, when the check ran)
+    tolerance_s = 1.0 / 30.0 + 2 * bot.profile.tick_s
+    assert driven_s > 0.5 - tolerance_s
+    if time_jumps(caplog) == 0:  # a jump would drive through the timeout and report only at its end
+        assert driven_s < 0.5 + tolerance_s
     assert bot.command() == (0.0, 0.0)
-    x = bot.true_pose()[0]
-    time.sleep(0.1)
-    assert bot.true_pose()[0] == x
+    _, pose = sim_pose(bot)
+    wait_sim(bot, 0.1)
+    assert np.array_equal(sim_pose(bot)[1], pose)
 
 
 @pytest.mark.parametrize(
@@ -497,7 +616,7 @@ def test_noetic_robot_stops_half_a_second_after_the_last_command(serve, client):
     ],
 )
 def test_commands_pass_through_the_firmware_model(serve, client, profile, sent, executed):
-    bot = serve(profile)
+    bot = serve(profile, real_time_factor=0.1)  # the noetic timeout of 0.5 s simulated is 5 s of wall time
     c = client(bot)
     c.send(op="publish", topic="/cmd_vel", msg={"linear": {"x": sent[0]}, "angular": {"z": sent[1]}})
     c.barrier()

@@ -33,6 +33,15 @@ pytestmark = [
 ]
 
 
+def wait_for(condition, what: str, timeout_s: float = 10.0) -> None:
+    """Poll ``condition()`` until it holds; fail naming ``what`` after ``timeout_s``."""
+    end = time.monotonic() + timeout_s
+    while not condition():
+        if time.monotonic() > end:
+            raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
+        time.sleep(0.005)
+
+
 @pytest.mark.parametrize(
     "profile, cmd_type",
     [("humble", "geometry_msgs/msg/Twist"), ("jazzy", "geometry_msgs/msg/TwistStamped"), ("noetic", "geometry_msgs/Twist")],
@@ -45,18 +54,20 @@ def test_roslib_subscribes_to_scan_and_drives_cmd_vel(profile, cmd_type):
         )
         assert result.returncode == 0, result.stderr
         seen = json.loads(result.stdout.strip().splitlines()[-1])
-        moved = bot.true_pose() - start
+        # the session ends once the server has handled every frame the client sent
+        wait_for(lambda: bot.client_count == 0, "the server to close roslib's session")
         command_after_exit = bot.command()
-        if profile == "noetic":
-            time.sleep(0.7)  # the ROS 1 firmware's 0.5 s cmd_vel timeout
-        command_later = bot.command()
+        # noetic: the ROS 1 firmware stops 0.5 s after the last command; ROS 2 robots drive on
+        wait_for(lambda: bot.command() == (0.0, 0.0) or profile != "noetic", "the noetic robot to stop")
+        wait_for(lambda: bot.true_pose()[0] - start[0] > 0.04, "the robot to drive 4 cm")
+        moved, driven_for_at_most_s = bot.true_pose() - start, bot.sim_time()
 
     assert seen["cmdType"] == cmd_type
     assert seen["scans"] >= 2 and set(seen["beams"]) == {360}
     assert seen["angleIncrement"] == float(np.float32(2 * math.pi / 360))
     assert seen["published"] == 10
-    # about 1 s at 0.1 m/s straight ahead (the square world starts facing +x)
-    assert 0.06 < moved[0] < 0.16 and abs(moved[1]) < 1e-6
-    assert command_after_exit == (0.1, 0.0)
-    # ROS 2: the robot keeps driving after its client is gone; noetic stops by itself
-    assert command_later == ((0.0, 0.0) if profile == "noetic" else (0.1, 0.0))
+    # straight ahead (the square world starts facing +x), never faster than the 0.1 m/s sent
+    assert abs(moved[1]) < 1e-6 and abs(moved[2]) < 1e-9
+    assert moved[0] <= 0.1 * driven_for_at_most_s + 1e-9
+    if profile != "noetic":  # ROS 2: the robot keeps driving after its client is gone
+        assert command_after_exit == bot.command() == (0.1, 0.0)
