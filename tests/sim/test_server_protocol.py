@@ -241,14 +241,15 @@ def test_throttle_with_queue_length_delivers_the_newest_late(serve, client):
     bot = serve("humble")
     c = client(bot)
     c.send(op="advertise", topic="/chatter", type="std_msgs/String")
-    c.send(op="subscribe", topic="/chatter", throttle_rate=500, queue_length=1)
+    c.send(op="subscribe", topic="/chatter", throttle_rate=500, queue_length=2)
     c.barrier()
     sent_at_s = time.monotonic()
-    c.publish_together("/chatter", [{"data": "a"}, {"data": "b"}, {"data": "c"}])
-    assert [m["msg"]["data"] for m in c.barrier()] == ["a"]  # b and c wait for the window to open
-    late = c.next_on("/chatter")
-    assert late["msg"]["data"] == "c"  # the newest: in a queue of one, c pushed b out
-    assert time.monotonic() - sent_at_s >= 0.5  # held back until a's window closed
+    c.publish_together("/chatter", [{"data": x} for x in "abcd"])
+    assert [m["msg"]["data"] for m in c.barrier()] == ["a"]  # the others wait for a's window to close
+    # the newest two, oldest first, one per window: c and d pushed b out of the queue of two
+    late = [m["msg"]["data"] for m in c.take("/chatter", 2)]
+    assert late == ["c", "d"]
+    assert time.monotonic() - sent_at_s >= 2 * 0.5  # d waited for two windows to close
 
 
 def test_a_late_flush_never_lets_a_newer_message_overtake_a_queued_one(serve, client):
@@ -575,32 +576,20 @@ def test_ros2_robot_keeps_driving_when_its_client_disappears(serve):
     assert pose2[0] - pose1[0] == pytest.approx(0.1 * (t2_s - t1_s), abs=1e-9) and t2_s > t1_s
 
 
-def test_noetic_robot_stops_half_a_second_after_the_last_command(serve, client, caplog):
+@pytest.mark.parametrize("stall_s", [0.0, 0.8], ids=["on time", "after a time jump"])
+def test_noetic_robot_stops_half_a_second_after_the_last_command(serve, client, stall_s):
     bot = serve("noetic", noise=False)
     c = client(bot)
-    c.send(op="subscribe", topic="/odom")
-    c.next_on("/odom")
+    start = bot.true_pose()
     c.send(op="publish", topic="/cmd_vel", msg={"linear": {"x": 0.1}})
-    # the firmware's timeline, read from /odom at 30 Hz: still, driving, then stopped for good
-    speeds_and_stamps = []
-    while len(speeds_and_stamps) < 5 or speeds_and_stamps[-5][0] == 0.0 or speeds_and_stamps[-1][0] != 0.0:
-        message = c.next_on("/odom")
-        speeds_and_stamps.append((message["msg"]["twist"]["twist"]["linear"]["x"], stamp_s(message)))
-        assert len(speeds_and_stamps) < 200, "the robot never started or never stopped"
-    speeds = [v for v, _ in speeds_and_stamps]
-    first_moving = speeds.index(0.1)
-    first_stopped = speeds.index(0.0, first_moving)
-    assert set(speeds[first_moving:first_stopped]) == {0.1} and set(speeds[first_stopped:]) == {0.0}
-    driven_s = speeds_and_stamps[first_stopped][1] - speeds_and_stamps[first_moving][1]
-    # 0.5 s, to within one /odom period and two clock steps (when the command came, when the check ran)
-    tolerance_s = 1.0 / 30.0 + 2 * bot.profile.tick_s
-    assert driven_s > 0.5 - tolerance_s
-    if time_jumps(caplog) == 0:  # a jump would drive through the timeout and report only at its end
-        assert driven_s < 0.5 + tolerance_s
-    assert bot.command() == (0.0, 0.0)
+    c.barrier()
+    stall(bot, stall_s)  # 0.8 s: simulated time jumps across the whole timeout in one step
+    wait_for(lambda: bot.command() == (0.0, 0.0), "the firmware's timeout")
+    # exactly 0.5 s at 0.1 m/s of simulated time: from the step after the command to the timeout
+    assert bot.true_pose() - start == pytest.approx([0.1 * 0.5, 0.0, 0.0], abs=1e-9)
     _, pose = sim_pose(bot)
     wait_sim(bot, 0.1)
-    assert np.array_equal(sim_pose(bot)[1], pose)
+    assert np.array_equal(sim_pose(bot)[1], pose)  # and it stays stopped
 
 
 @pytest.mark.parametrize(

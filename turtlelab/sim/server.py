@@ -397,17 +397,31 @@ class VirtualTurtleBot:
         self._next_due[topic] = (math.floor(self._sim_s / period + 1e-9) + 1) * period
         return self._graph.has_subscribers(topic)
 
+    def _advance_robot(self, dt_s: float) -> None:
+        """The robot moves for ``dt_s`` at its current command; the wheels turn: phi += (v_wheel / r) dt."""
+        robot = self._robot
+        robot.sleep(dt_s)
+        odom = robot.odometry()
+        wheel_mps = np.array(unicycle_to_wheels(odom.v_mps, odom.w_radps, robot.spec.half_track_m))
+        self._wheel_angles_rad += wheel_mps / robot.spec.wheel_radius_m * dt_s
+
     def _step(self, dt_s: float) -> None:
         p, robot, graph = self.profile, self._robot, self._graph
         outgoing: list[tuple[str, dict]] = []
         with self._lock:
-            if p.cmd_timeout_s is not None and robot.last_command != (0.0, 0.0) and self._sim_s - self._last_command_s > p.cmd_timeout_s:
-                robot.stop()  # the ROS 1 firmware's cmd_vel timeout
-            robot.sleep(dt_s)
+            # the ROS 1 firmware's cmd_vel timeout: the robot stops cmd_timeout_s after the last command,
+            # also in the middle of a long step (the catch-up jump of a server that fell behind)
+            moving_s = dt_s
+            if p.cmd_timeout_s is not None and robot.last_command != (0.0, 0.0):
+                moving_s = min(dt_s, max(0.0, self._last_command_s + p.cmd_timeout_s - self._sim_s))
+            if moving_s > 0.0:
+                self._advance_robot(moving_s)
+            if moving_s < dt_s:
+                robot.stop()
+                self._advance_robot(dt_s - moving_s)
             self._sim_s += dt_s
             odom = robot.odometry()
             wheel_mps = np.array(unicycle_to_wheels(odom.v_mps, odom.w_radps, robot.spec.half_track_m))
-            self._wheel_angles_rad += wheel_mps / robot.spec.wheel_radius_m * dt_s
             accel_x = (odom.v_mps - self._v_prev_mps) / dt_s
             self._v_prev_mps = odom.v_mps
             for event in robot.pop_events():
