@@ -151,10 +151,12 @@ def test_lds01_scan_conventions():
 def test_joint_state_velocity_units_and_battery_percentage(profile):
     with VirtualTurtleBot("empty", profile=profile, noise=False, seed=1, port=0, real_time_factor=FAST) as bot:
         with subscribed(bot, "/joint_states", "/battery_state") as ws:
-            ws.send(json.dumps({"op": "publish", "topic": "/cmd_vel", "msg": {"linear": {"x": 0.1}}}))
+            command = json.dumps({"op": "publish", "topic": "/cmd_vel", "msg": {"linear": {"x": 0.1}}})
             joints = battery = None
             end = time.monotonic() + TIMEOUT_S
             while joints is None or battery is None:
+                if joints is None:  # a client keeps commanding, or the noetic firmware stops after 0.5 s
+                    ws.send(command)
                 message = json.loads(ws.recv(timeout=max(end - time.monotonic(), 0.001)))
                 if message["topic"] == "/joint_states" and message["msg"]["velocity"][0] > 0:
                     joints = message["msg"]
