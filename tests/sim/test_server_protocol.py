@@ -199,10 +199,15 @@ def stall(bot, duration_s: float) -> None:
 
 
 def assert_on_grid(stamps: list[float], period_s: float, jumps: int) -> None:
-    """Consecutive stamps exactly one period apart; only a logged time jump may skip whole periods."""
-    gaps = np.diff(stamps) / period_s
-    assert np.allclose(gaps, np.round(gaps), atol=1e-4) and np.all(np.round(gaps) >= 1), gaps * period_s
-    assert np.count_nonzero(np.round(gaps) != 1) <= jumps, gaps * period_s
+    """Each message newer than the one before, and exactly one period after it.
+
+    Only a logged time jump may break the rhythm, at most twice each: the topic's first
+    message after the jump is stamped when the jump ends, and the next one on the period's
+    grid again (as a ROS timer that fired late keeps its phase).
+    """
+    gaps = np.diff(stamps)
+    assert np.all(gaps > 0), gaps
+    assert np.count_nonzero(~np.isclose(gaps, period_s, rtol=0, atol=5e-6)) <= 2 * jumps, gaps
 
 
 # ----- subscribe / unsubscribe --------------------------------------------------------------------------
@@ -270,8 +275,13 @@ def test_after_a_time_jump_each_revolution_is_scanned_once(serve, client, caplog
     before = stamp_s(c.next_on("/scan"))
     stall(bot, 0.8)  # beyond what the server replays: simulated time jumps
     after = [stamp_s(m) for m in c.take("/scan", 3)]
-    assert time_jumps(caplog) >= 1
-    assert_on_grid([before, *after], 0.2, time_jumps(caplog))  # no revolution sent twice
+    jumps = time_jumps(caplog)
+    assert jumps >= 1
+    # a scan is stamped at the end of its revolution: whole revolutions apart, none sent twice,
+    # and one revolution apart except across a jump
+    revolutions = np.diff([before, *after]) / 0.2
+    assert np.allclose(revolutions, np.round(revolutions), atol=1e-4) and np.all(revolutions > 0.5), revolutions
+    assert np.count_nonzero(np.round(revolutions) != 1) <= jumps, revolutions
 
 
 def test_unsubscribe_stops_delivery(serve, client):
@@ -548,7 +558,7 @@ def test_fragments_are_reassembled(serve, client):
 
 
 # ----- several clients, disconnects, the firmware's behaviour ---------------------------------------------------
-def test_several_clients_at_once_and_one_dropping_out(serve, client):
+def test_several_clients_at_once_and_one_dropping_out(serve, client, caplog):
     bot = serve("humble")
     clients = [client(bot) for _ in range(3)]
     for c in clients:
@@ -558,7 +568,7 @@ def test_several_clients_at_once_and_one_dropping_out(serve, client):
     clients[0].ws.close()
     wait_for(lambda: bot.client_count == 2, "the server to notice the closed connection")
     for c in clients[1:]:  # the others are still served, message after message
-        assert_on_grid([stamp_s(m) for m in c.take("/odom", 4)], 0.05, jumps=1)
+        assert_on_grid([stamp_s(m) for m in c.take("/odom", 4)], 0.05, time_jumps(caplog))
 
 
 def test_ros2_robot_keeps_driving_when_its_client_disappears(serve):
