@@ -260,10 +260,10 @@ def test_throttle_with_queue_length_delivers_the_newest_late(serve, client):
 def test_a_late_flush_never_lets_a_newer_message_overtake_a_queued_one(serve, client):
     bot = serve("humble")
     c = client(bot)
-    c.send(op="subscribe", topic="/odom", throttle_rate=300, queue_length=1)
+    c.send(op="subscribe", topic="/odom", throttle_rate=200, queue_length=1)
     c.next_on("/odom")
-    time.sleep(0.12)  # a newer /odom waits in the queue for the window to open...
-    stall(bot, 0.6)  # ...and the flush comes late, after the server's next message
+    time.sleep(0.1)  # a newer /odom waits in the queue for the window to open...
+    stall(bot, 0.3)  # ...and the flush comes late, after the server's next message
     stamps = [stamp_s(m) for m in c.take("/odom", 3)]
     assert np.all(np.diff(stamps) > 0), stamps  # in order: each message newer than the one before
 
@@ -298,17 +298,17 @@ def test_unsubscribe_by_id_keeps_the_other_subscription(serve, client, caplog):
     bot = serve("humble")
     c = client(bot)
     c.send(op="subscribe", topic="/odom", id="fast")
-    c.send(op="subscribe", topic="/odom", id="slow", throttle_rate=500)
+    c.send(op="subscribe", topic="/odom", id="slow", throttle_rate=300)
     # the fastest subscription sets the rate: every /odom message, 0.05 s apart
     assert_on_grid([stamp_s(m) for m in c.take("/odom", 6)], 0.05, time_jumps(caplog))
     unsubscribed_at_s = time.monotonic()
     c.send(op="unsubscribe", topic="/odom", id="fast")
     c.barrier()
-    slow = [c.next_on("/odom")]  # the 500 ms one is still there...
-    slow += [m for m in c.collect(0.6) if m.get("topic") == "/odom"]
+    slow = [c.next_on("/odom")]  # the 300 ms one is still there...
+    slow += [m for m in c.collect(0.4) if m.get("topic") == "/odom"]
     window_s = time.monotonic() - unsubscribed_at_s
-    # ...alone: everything after the barrier was sent after the unsubscribe, at least 0.5 s apart
-    assert len(slow) <= math.floor(window_s / 0.5) + 1, (len(slow), window_s)
+    # ...alone: everything after the barrier was sent after the unsubscribe, at least 0.3 s apart
+    assert len(slow) <= math.floor(window_s / 0.3) + 1, (len(slow), window_s)
 
 
 # ----- publish -----------------------------------------------------------------------------------------
