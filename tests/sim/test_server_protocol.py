@@ -260,10 +260,10 @@ def test_throttle_with_queue_length_delivers_the_newest_late(serve, client):
 def test_a_late_flush_never_lets_a_newer_message_overtake_a_queued_one(serve, client):
     bot = serve("humble")
     c = client(bot)
-    c.send(op="subscribe", topic="/odom", throttle_rate=200, queue_length=1)
+    c.send(op="subscribe", topic="/odom", throttle_rate=300, queue_length=1)
     c.next_on("/odom")
-    time.sleep(0.1)  # a newer /odom waits in the queue for the window to open...
-    stall(bot, 0.3)  # ...and the flush comes late, after the server's next message
+    time.sleep(0.12)  # a newer /odom waits in the queue for the window to open...
+    stall(bot, 0.6)  # ...the flush comes late, and the server's jump publishes a newer one first
     stamps = [stamp_s(m) for m in c.take("/odom", 3)]
     assert np.all(np.diff(stamps) > 0), stamps  # in order: each message newer than the one before
 
