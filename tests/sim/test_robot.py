@@ -142,15 +142,18 @@ def test_reset_repeats_the_run():
     np.testing.assert_array_equal(first.odometry, second.odometry)
 
 
-def test_reading_scans_does_not_change_the_motion():
+@pytest.mark.parametrize("read", ["scan", "imu"])
+def test_reading_a_sensor_does_not_change_the_motion(read):
     reader, ignorer = SimRobot("square", seed=8), SimRobot("square", seed=8)
     for robot in (reader, ignorer):
         robot.drive(0.1, 0.2)
-    for _ in range(10):
-        reader.scan()
+    for _ in range(20):
+        getattr(reader, read)()
         reader.sleep(0.1)
         ignorer.sleep(0.1)
     np.testing.assert_array_equal(reader.true_pose(), ignorer.true_pose())
+    np.testing.assert_array_equal(reader.odometry().pose, ignorer.odometry().pose)
+    assert reader.imu() == ignorer.imu()
 
 
 def test_scan_is_the_latest_revolution_at_five_hertz():
@@ -266,18 +269,6 @@ def test_a_collision_after_place_is_a_new_event():
     robot.place((3.5, 2.0, 0.0))
     trace = run(robot, lambda obs: (0.16, 0.0), max_time_s=5.0)
     assert len(trace.events_of("collision")) == 1
-
-
-def test_reading_the_imu_does_not_change_the_motion():
-    reader, ignorer = SimRobot("square", seed=8), SimRobot("square", seed=8)
-    for robot in (reader, ignorer):
-        robot.drive(0.1, 0.2)
-    for _ in range(20):
-        reader.imu()
-        reader.sleep(0.1)
-        ignorer.sleep(0.1)
-    np.testing.assert_array_equal(reader.odometry().pose, ignorer.odometry().pose)
-    assert reader.imu() == ignorer.imu()
 
 
 def test_gyro_reads_rate_plus_bias_plus_noise():
