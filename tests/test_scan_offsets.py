@@ -11,7 +11,7 @@ from turtlelab.errors import ConfigError
 from turtlelab.scan import Scan, SearchBox, closest_point, scan_offset
 from turtlelab.sim import Circle, SimRobot, World
 from turtlelab.sim.collision import footprint_clearance_m
-from turtlelab.sim.geometry import Wall
+from turtlelab.shapes import Wall
 from turtlelab.spec import BURGER
 
 

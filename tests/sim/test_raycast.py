@@ -7,7 +7,7 @@ import pytest
 
 from turtlelab.sim import cast_rays, load_world
 from turtlelab.sim.world import World
-from turtlelab.sim.geometry import Box, Circle, Wall
+from turtlelab.shapes import Box, Circle, Wall
 
 
 def reference_distance(origin, angle, segments, circles):

@@ -1,6 +1,6 @@
 """The 2D simulator: worlds, exact ray casting and collisions, and the simulated Burger."""
 
-from .geometry import Bay, Box, Circle, Goal, Wall
+from ..shapes import Bay, Box, Circle, Goal, Wall
 from .noise import SimNoise
 from .raycast import cast_rays
 from .robot import SUBSTEP_S, SimRobot

@@ -31,7 +31,7 @@ from ..run import Trace, run
 from ..scan import SearchBox
 from ..spec import BURGER, RobotSpec
 from .collision import footprint_clearance_m
-from .geometry import Box, Circle
+from ..shapes import Box, Circle
 from .robot import SimRobot
 from .world import World, load_world
 

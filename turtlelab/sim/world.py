@@ -48,7 +48,7 @@ import numpy as np
 from ..data import data_path, list_data
 from ..errors import WorldFileError, unknown_name_error
 from ..frames import wrap_angle
-from .geometry import Bay, Box, Circle, Goal, Wall
+from ..shapes import Bay, Box, Circle, Goal, Wall
 
 if sys.version_info >= (3, 11):
     import tomllib

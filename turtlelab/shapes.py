@@ -1,4 +1,4 @@
-"""Shapes of a simulated world: walls, boxes, circles, goals and parking bays.
+"""Shapes of a world (the simulated one, or the map of the room): walls, boxes, circles, goals and parking bays.
 
 All coordinates are in the world frame [m]; headings are [rad]. A world's geometry is
 flattened once into arrays (segments and circles) that the ray caster and the collision
@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..frames import rotation
-from ..geometry import polyline_segments
+from .frames import rotation
+from .geometry import polyline_segments
 
 __all__ = ["Wall", "Box", "Circle", "Goal", "Bay"]
 
