@@ -42,7 +42,7 @@ def einsum_baseline(points_W, segments, circles) -> np.ndarray:
 
 
 def clearance_baseline(point_W, segments, circles) -> float:
-    """The simulator's replaced one-point version (``turtlelab/sim/collision.py`` as it was)."""
+    """The simulator's replaced one-point version (``turtlelab/sim/collision.py`` as it was, now turtlelab/footprint.py)."""
     best = np.inf
     point = np.asarray(point_W, dtype=float)
     if len(segments):

@@ -28,7 +28,7 @@ import irsim_world
 import timing
 from turtlelab.frames import robot_to_world
 from turtlelab.sim import Box, SimRobot, cast_rays, load_world
-from turtlelab.sim.collision import footprint_collides
+from turtlelab.footprint import footprint_collides
 
 
 def free_poses(world, spec, n: int, seed: int) -> np.ndarray:

@@ -15,7 +15,7 @@ from turtlelab.geometry import distance_to_shapes_m, polyline_distance_m, polyli
 from turtlelab.mapping import distance_to_world_m
 from turtlelab.parking import path_divergence_m
 from turtlelab.sim import load_world
-from turtlelab.sim.collision import clearance_m
+from turtlelab.footprint import clearance_m
 
 
 def brute_force_segment_distance(p, a, b, samples: int = 20001) -> float:

@@ -10,7 +10,7 @@ import pytest
 from turtlelab.errors import ConfigError
 from turtlelab.scan import Scan, SearchBox, closest_point, scan_offset
 from turtlelab.sim import Circle, SimRobot, World
-from turtlelab.sim.collision import footprint_clearance_m
+from turtlelab.footprint import footprint_clearance_m
 from turtlelab.shapes import Wall
 from turtlelab.spec import BURGER
 

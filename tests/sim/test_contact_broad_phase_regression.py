@@ -13,7 +13,7 @@ import pytest
 
 from turtlelab.control import move_to
 from turtlelab.sim import SimRobot
-from turtlelab.sim.collision import clearance_m, footprint_collides
+from turtlelab.footprint import clearance_m, footprint_collides
 
 
 class FirstSimRobot(SimRobot):

@@ -9,7 +9,7 @@ import turtlelab
 from turtlelab import check_robot, move_to, run
 from turtlelab.errors import ConfigError
 from turtlelab.sim import SimNoise, SimRobot
-from turtlelab.sim.collision import footprint_collides
+from turtlelab.footprint import footprint_collides
 from turtlelab.shapes import Wall
 from turtlelab.sim.world import World
 

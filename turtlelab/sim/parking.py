@@ -30,7 +30,7 @@ from ..parking import BayParker, ReportParker, path_divergence_m, report_path
 from ..run import Trace, run
 from ..scan import SearchBox
 from ..spec import BURGER, RobotSpec
-from .collision import footprint_clearance_m
+from ..footprint import footprint_clearance_m
 from ..shapes import Box, Circle
 from .robot import SimRobot
 from .world import World, load_world

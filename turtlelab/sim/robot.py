@@ -33,7 +33,7 @@ from ..kinematics import integrate_pose, integrate_poses, unicycle_to_wheels
 from ..readings import Imu, Odometry
 from ..scan import Scan
 from ..spec import BURGER, LAB_LIMITS, LDS01, LidarSpec, Limits, RobotSpec
-from .collision import clearance_m, footprint_collides
+from ..footprint import clearance_m, footprint_collides
 from .noise import SimNoise
 from .raycast import cast_rays
 from .world import World, load_world

@@ -255,7 +255,7 @@ class _WorldParser:
 
     def check_start_is_free(self, world: World, start_value: object) -> None:
         from ..spec import BURGER
-        from .collision import footprint_collides
+        from ..footprint import footprint_collides
 
         if footprint_collides(world, world.start_pose, BURGER):
             raise self.fail("start", "puts the robot's footprint inside an obstacle", start_value)

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..frames import world_to_robot
-from ..geometry import distance_to_shapes_m, segment_distances_m
-from ..spec import RobotSpec
+from .frames import world_to_robot
+from .geometry import distance_to_shapes_m, segment_distances_m
+from .spec import RobotSpec
 
 __all__ = ["footprint_collides", "footprint_rectangle", "clearance_m", "footprint_clearance_m"]
 
