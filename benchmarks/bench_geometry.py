@@ -23,7 +23,7 @@ from timing import interleaved, median, report  # noqa: E402
 
 from turtlelab.geometry import distance_to_shapes_m  # noqa: E402
 from turtlelab.mapping import OccupancyGrid  # noqa: E402
-from turtlelab.sim import load_world  # noqa: E402
+from turtlelab.world import load_world  # noqa: E402
 
 
 def einsum_baseline(points_W, segments, circles) -> np.ndarray:

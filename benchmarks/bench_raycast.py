@@ -21,7 +21,8 @@ import numpy as np
 import timing
 from bench_scan import crowded, free_poses
 from turtlelab.frames import robot_to_world
-from turtlelab.sim import SimRobot, cast_rays, load_world
+from turtlelab.sim import SimRobot, cast_rays
+from turtlelab.world import load_world
 from turtlelab.sim import raycast
 
 

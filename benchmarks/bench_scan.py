@@ -27,7 +27,9 @@ import numpy as np
 import irsim_world
 import timing
 from turtlelab.frames import robot_to_world
-from turtlelab.sim import Box, SimRobot, cast_rays, load_world
+from turtlelab.shapes import Box
+from turtlelab.sim import SimRobot, cast_rays
+from turtlelab.world import load_world
 from turtlelab.footprint import footprint_collides
 
 

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from turtlelab.sim import World
+from turtlelab.world import World
 from turtlelab.spec import BURGER, LAB_LIMITS, LDS01, LidarSpec, Limits, RobotSpec
 
 

@@ -14,7 +14,7 @@ from turtlelab.errors import ConfigError
 from turtlelab.geometry import distance_to_shapes_m, polyline_distance_m, polyline_segments, segment_distances_m
 from turtlelab.mapping import distance_to_world_m
 from turtlelab.parking import path_divergence_m
-from turtlelab.sim import load_world
+from turtlelab.world import load_world
 from turtlelab.footprint import clearance_m
 
 

@@ -190,7 +190,7 @@ def test_an_all_invalid_scan_finds_nothing():
 
 
 def square_map():
-    return LandmarkMap.from_world(turtlelab.sim.load_world("square"))
+    return LandmarkMap.from_world(turtlelab.load_world("square"))
 
 
 def test_association_pairs_each_detection_with_its_landmark_and_rejects_clutter():
@@ -400,7 +400,7 @@ def test_filterpy_mahalanobis_is_fresh_after_an_update():
         (lambda: EkfNoise(initial_sigma=(0.1, 0.1)), "initial_sigma must be 3 finite numbers > 0"),
         (lambda: LandmarkMap(np.zeros((3, 3)), 0.05), r"positions_W must be an \(n, 2\) array"),
         (lambda: LandmarkMap(np.zeros((2, 2)), -0.05), "radii_m must be finite and > 0"),
-        (lambda: LandmarkMap.from_world(turtlelab.sim.load_world("empty")), "world 'empty' has no circle"),
+        (lambda: LandmarkMap.from_world(turtlelab.load_world("empty")), "world 'empty' has no circle"),
         (lambda: detect_landmarks(np.ones(360)), "scan must be a turtlelab.Scan, got ndarray"),
         (lambda: detect_landmarks(exact_scan(np.zeros(3), []), radius_m=-1), "radius_m must be > 0, got -1"),
         (lambda: detect_landmarks(exact_scan(np.zeros(3), []), min_points=0), "min_points must be an integer >= 1, got 0"),

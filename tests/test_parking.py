@@ -11,7 +11,8 @@ from turtlelab.bay import locate_bay
 from turtlelab.errors import ConfigError
 from turtlelab.gridplan import ClearanceGrid, NoPathError, plan_path
 from turtlelab.parking import BayParker, ReportParker, path_divergence_m, report_path
-from turtlelab.sim import SimRobot, load_world
+from turtlelab.sim import SimRobot
+from turtlelab.world import load_world
 from turtlelab.sim.parking import HEADING_TOL_RAD, footprint_in_bay, perturbed_world, run_parking, sweep
 from turtlelab.spec import BURGER
 

@@ -9,7 +9,9 @@ import pytest
 
 from turtlelab.errors import ConfigError
 from turtlelab.scan import Scan, SearchBox, closest_point, scan_offset
-from turtlelab.sim import Circle, SimRobot, World
+from turtlelab.shapes import Circle
+from turtlelab.sim import SimRobot
+from turtlelab.world import World
 from turtlelab.footprint import footprint_clearance_m
 from turtlelab.shapes import Wall
 from turtlelab.spec import BURGER

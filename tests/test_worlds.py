@@ -11,7 +11,6 @@ import pytest
 import turtlelab
 from turtlelab import ConfigError, ContractError, Odometry, Robot
 from turtlelab.sim import SimRobot
-from turtlelab.sim import load_world as sim_load_world
 
 
 class _RobotWithoutTruth(Robot):
@@ -42,12 +41,21 @@ class _TruthWithoutWorld(_RobotWithoutTruth):
 
 
 @pytest.mark.parametrize("name", ["empty", "square", "parking"])
-def test_load_world_is_the_simulators_loader(name):
-    room, simulated = turtlelab.load_world(name), sim_load_world(name)
+def test_the_simulator_lives_in_the_world_load_world_reads(name):
+    room, simulated = turtlelab.load_world(name), SimRobot(name, seed=0).world
     assert room.name == simulated.name
     assert np.array_equal(room.segments, simulated.segments)
     assert np.array_equal(room.circle_array, simulated.circle_array)
     assert sorted(room.goals) == sorted(simulated.goals) and sorted(room.bays) == sorted(simulated.bays)
+
+
+def test_pose_of_names_the_start_goals_and_bays():
+    room = turtlelab.load_world("parking")
+    assert np.array_equal(room.pose_of(None), room.start_pose)
+    bay = next(iter(room.bays.values()))
+    assert np.array_equal(room.pose_of(bay.name), bay.pose)
+    with pytest.raises(ConfigError, match=r"start 'nowhere' is no goal or bay of world 'parking'; allowed: \["):
+        room.pose_of("nowhere")
 
 
 def test_load_world_names_the_shipped_worlds_on_a_typo():

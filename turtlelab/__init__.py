@@ -25,9 +25,10 @@ from .kinematics import integrate_pose, unicycle_to_wheels, wheels_to_unicycle
 from .readings import Imu, Odometry
 from .run import Observation, Trace, run
 from .scan import Scan, SearchBox, closest_point, scan_offset
+from .shapes import Bay, Box, Circle, Goal, Wall
 from .spec import BURGER, LAB_LIMITS, LDS01, SPEC_LIMITS, LidarSpec, Limits, RobotSpec
 from .trajectory import WaypointFollower, WaypointResult, follow, polyline_waypoints, square_waypoints
-from .worlds import load_world, sim_world
+from .world import World, load_world, sim_world, world_names
 
 __version__ = "0.1.0"
 
@@ -81,6 +82,13 @@ __all__ = [
     # worlds: the map of the room on either backend, the simulated world or None
     "load_world",
     "sim_world",
+    "world_names",
+    "World",
+    "Wall",
+    "Box",
+    "Circle",
+    "Goal",
+    "Bay",
     # files
     "data_dir",
     "data_path",

@@ -31,7 +31,7 @@ def command(name: str, help: str, add_arguments: Callable[[argparse.ArgumentPars
 
 @command("worlds", "list the shipped worlds")
 def _worlds(args: argparse.Namespace) -> int:
-    from .sim import load_world, world_names
+    from .world import load_world, world_names
 
     for name in world_names():
         print(f"{name:12s} {load_world(name).description}")

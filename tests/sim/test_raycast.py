@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from turtlelab.sim import cast_rays, load_world
-from turtlelab.sim.world import World
+from turtlelab.sim import cast_rays
+from turtlelab.world import load_world
+from turtlelab.world import World
 from turtlelab.shapes import Box, Circle, Wall
 
 

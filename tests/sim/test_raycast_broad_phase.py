@@ -20,7 +20,9 @@ from hypothesis import strategies as st
 
 import turtlelab.sim.raycast as raycast
 from turtlelab.errors import ConfigError
-from turtlelab.sim import Box, cast_rays, load_world
+from turtlelab.shapes import Box
+from turtlelab.sim import cast_rays
+from turtlelab.world import load_world
 
 NO_CIRCLES = np.zeros((0, 3))
 

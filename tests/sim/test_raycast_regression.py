@@ -15,7 +15,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from turtlelab.sim import SimRobot, cast_rays, load_world, world_names
+from turtlelab.sim import SimRobot, cast_rays
+from turtlelab.world import load_world, world_names
 
 
 def cast_rays_first(origin_W, angles_W, segments, circles):

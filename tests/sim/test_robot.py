@@ -11,7 +11,7 @@ from turtlelab.errors import ConfigError
 from turtlelab.sim import SimNoise, SimRobot
 from turtlelab.footprint import footprint_collides
 from turtlelab.shapes import Wall
-from turtlelab.sim.world import World
+from turtlelab.world import World
 
 
 def perfect(world="empty", **kwargs):

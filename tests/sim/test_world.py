@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from turtlelab.errors import ConfigError, WorldFileError
-from turtlelab.sim import cast_rays, load_world, world_names
+from turtlelab.sim import cast_rays
+from turtlelab.world import load_world, world_names
 
 
 def test_shipped_worlds_load():

@@ -10,7 +10,7 @@ wall, a box edge, a bay wall, the rim of a circle). A smeared map misses walls (
 spread over cells that later beams clear again) and draws walls where there are none.
 
 The world is any object with ``segments`` (S, 2, 2) and ``circle_array`` (C, 3) rows
-[cx, cy, r], as ``turtlelab.sim.World`` has; nothing here imports the simulator.
+[cx, cy, r], as ``turtlelab.World`` has; nothing here imports the simulator.
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ def distance_to_world_m(points_W, world) -> np.ndarray:
         segments = np.asarray(world.segments, dtype=float).reshape(-1, 2, 2)
         circles = np.asarray(world.circle_array, dtype=float).reshape(-1, 3)
     except AttributeError:
-        raise ConfigError(f"world must have .segments and .circle_array (a turtlelab.sim.World), got {type(world).__name__}") from None
+        raise ConfigError(f"world must have .segments and .circle_array (a turtlelab.World), got {type(world).__name__}") from None
     return distance_to_shapes_m(points_W, segments, circles)
 
 

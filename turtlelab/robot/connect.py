@@ -31,6 +31,7 @@ from .._validate import pose_array, positive_float
 from ..errors import ConfigError
 from ..frames import wrap_angle
 from ..spec import LAB_LIMITS, Limits
+from ..world import World, load_world
 from .link import RosbridgeLink
 from .profiles import profile_named
 from .ros_robot import RosRobot
@@ -99,18 +100,8 @@ def _start_pose(world, start) -> np.ndarray | None:
     if isinstance(start, str) or (start is None and world is not None):
         if world is None:
             raise ConfigError(f"start={start!r} names a place of a world; pass world= too, or a pose [x, y, theta]")
-        from ..sim.world import World, load_world  # a world file is data; nothing is simulated
-
         world = world if isinstance(world, World) else load_world(world)
-        if start is None:
-            return world.start_pose
-        if start in world.goals:
-            goal = world.goals[start]
-            return np.array([*goal.position, goal.heading_rad or 0.0])
-        if start in world.bays:
-            return np.asarray(world.bays[start].pose, dtype=float)
-        names = sorted(world.goals) + sorted(world.bays)
-        raise ConfigError(f"start {start!r} is no goal or bay of world {world.name!r}; allowed: {names}")
+        return world.pose_of(start)
     pose = pose_array("start", start)
     pose[2] = wrap_angle(pose[2])
     return pose

@@ -33,7 +33,7 @@ from ..spec import BURGER, RobotSpec
 from ..footprint import footprint_clearance_m
 from ..shapes import Box, Circle
 from .robot import SimRobot
-from .world import World, load_world
+from ..world import World, load_world
 
 __all__ = [
     "HEADING_TOL_RAD",

@@ -36,7 +36,7 @@ from ..spec import BURGER, LAB_LIMITS, LDS01, LidarSpec, Limits, RobotSpec
 from ..footprint import clearance_m, footprint_collides
 from .noise import SimNoise
 from .raycast import cast_rays
-from .world import World, load_world
+from ..world import World, load_world
 
 __all__ = ["SimRobot", "SUBSTEP_S"]
 
@@ -186,17 +186,8 @@ class SimRobot(Robot):
     # ----- internals -------------------------------------------------------------------------
     def _resolve_start(self, start) -> np.ndarray:
         """A free start pose, heading wrapped to (-pi, pi], from a pose or a goal/bay name."""
-        if start is None:
-            start = self.world.start_pose
-        elif isinstance(start, str):
-            if start in self.world.goals:
-                goal = self.world.goals[start]
-                start = np.array([*goal.position, goal.heading_rad or 0.0])
-            elif start in self.world.bays:
-                start = self.world.bays[start].pose
-            else:
-                names = sorted(self.world.goals) + sorted(self.world.bays)
-                raise ConfigError(f"start {start!r} is no goal or bay of world {self.world.name!r}; allowed: {names}")
+        if start is None or isinstance(start, str):
+            start = self.world.pose_of(start)
         pose = pose_array("start", start)
         pose[2] = wrap_angle(pose[2])
         if footprint_collides(self.world, pose, self.spec):

@@ -527,7 +527,7 @@ class VirtualTurtleBot:
 
 # ----- the command line -------------------------------------------------------------------------------------
 def add_serve_arguments(parser: argparse.ArgumentParser) -> None:
-    from .world import world_names
+    from ..world import world_names
 
     parser.add_argument("--world", default="empty", help=f"a shipped world ({', '.join(world_names())}) or a .toml path")
     parser.add_argument("--profile", default="humble", choices=sorted(PROFILES), help="the ROS distribution to imitate")

@@ -1,6 +1,16 @@
-"""Worlds: the shapes a simulated robot lives among, and their loader.
+"""Worlds: the map of the room on either backend, and the shapes a simulated robot lives among.
 
-A world is a small TOML file an instructor can edit (see ``data/worlds/``)::
+A world file plays two parts. For the simulator it *is* the world: walls, posts and boxes
+the rays hit. For a lab on the real robot it is the *map of the room*: where the posts
+stand, where the goals and the parking bay are. So::
+
+    room = turtlelab.load_world("square")    # the map, on either backend (a file read as data)
+    world = turtlelab.sim_world(robot)       # the simulated world; None on a real robot
+
+and a cell that needs what only a simulator knows (the ground truth, the exact shapes the
+rays hit) says so with ``if world is not None:``. Nothing here imports the simulator.
+
+A world is a small TOML file an instructor can edit (see ``turtlelab/worlds/``)::
 
     name = "arena"
     arena = [3.0, 2.0]                 # optional: walls around (0, 0)..(3, 2) [m]
@@ -45,17 +55,20 @@ from pathlib import Path
 
 import numpy as np
 
-from ..data import data_path, list_data
-from ..errors import WorldFileError, unknown_name_error
-from ..frames import wrap_angle
-from ..shapes import Bay, Box, Circle, Goal, Wall
+from .contract import ContractError, Robot
+from .data import data_path, list_data
+from .errors import ConfigError, WorldFileError, unknown_name_error
+from .footprint import footprint_collides
+from .frames import wrap_angle
+from .shapes import Bay, Box, Circle, Goal, Wall
+from .spec import BURGER
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
-__all__ = ["World", "load_world", "world_names"]
+__all__ = ["World", "load_world", "world_names", "sim_world"]
 
 
 @dataclass(frozen=True)
@@ -102,6 +115,18 @@ class World:
     @property
     def start_pose(self) -> np.ndarray:
         return np.array(self.start, dtype=float)
+
+    def pose_of(self, place: str | None = None) -> np.ndarray:
+        """(3,) pose [x, y, theta] of a named goal or bay (a goal without a heading faces +x); None: the start."""
+        if place is None:
+            return self.start_pose
+        if place in self.goals:
+            goal = self.goals[place]
+            return np.array([*goal.position, goal.heading_rad or 0.0])
+        if place in self.bays:
+            return np.asarray(self.bays[place].pose, dtype=float)
+        names = sorted(self.goals) + sorted(self.bays)
+        raise ConfigError(f"start {place!r} is no goal or bay of world {self.name!r}; allowed: {names}")
 
 
 def world_names() -> list[str]:
@@ -254,9 +279,6 @@ class _WorldParser:
         return world
 
     def check_start_is_free(self, world: World, start_value: object) -> None:
-        from ..spec import BURGER
-        from ..footprint import footprint_collides
-
         if footprint_collides(world, world.start_pose, BURGER):
             raise self.fail("start", "puts the robot's footprint inside an obstacle", start_value)
 
@@ -264,3 +286,19 @@ class _WorldParser:
 def unknown_world_key(path: Path, key: str, allowed: set[str]) -> WorldFileError:
     message = str(unknown_name_error("key", key, allowed))
     return WorldFileError(f"{path}: {message}")
+
+
+def sim_world(robot: Robot) -> World | None:
+    """The world ``robot`` is simulated in, or None when it is a real robot.
+
+    None exactly when there is no ground truth either (``robot.true_pose()`` is None), so
+    one test guards every simulator-only check of a lab.
+    """
+    if not isinstance(robot, Robot):
+        raise ConfigError(f"robot must be a turtlelab.Robot (from turtlelab.connect()), got {type(robot).__name__} {robot!r}")
+    if robot.true_pose() is None:
+        return None
+    world = getattr(robot, "world", None)
+    if world is None:
+        raise ContractError(f"{type(robot).__name__} reports a ground-truth pose but has no .world; a simulator gives both")
+    return world
