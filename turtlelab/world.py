@@ -130,7 +130,7 @@ class World:
 
 
 def world_names() -> list[str]:
-    """Names of the worlds shipped in data/worlds/."""
+    """Names of the worlds shipped with the package (turtlelab/data/worlds/)."""
     return [p.stem for p in list_data("worlds", "*.toml")]
 
 
