@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from turtlelab.errors import ConfigError
-from turtlelab.scan import Scan, SearchBox, closest_point, scan_offset
+from turtlelab import Scan, SearchBox, closest_point, scan_offset
 from turtlelab.shapes import Circle
 from turtlelab.sim import SimRobot
 from turtlelab.world import World

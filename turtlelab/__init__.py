@@ -19,15 +19,35 @@ from .backends import connect
 from .contract import ContractError, Event, Robot, RobotClosedError, check_robot
 from .control import Gains, MoveToCommand, move_to, move_to_controller
 from .data import data_dir, data_path
-from .errors import BackendUnavailableError, ConfigError, MissingExtraError, TurtlelabError, WorldFileError
-from .frames import compose, inverse, relative_pose, robot_to_world, rotation, world_to_robot, wrap_angle
+from .errors import (
+    BackendUnavailableError,
+    ConfigError,
+    MissingExtraError,
+    TurtlelabError,
+    WorldFileError,
+)
+from .frames import (
+    compose,
+    inverse,
+    relative_pose,
+    robot_to_world,
+    rotation,
+    world_to_robot,
+    wrap_angle,
+)
 from .kinematics import integrate_pose, unicycle_to_wheels, wheels_to_unicycle
-from .readings import Imu, Odometry
+from .offsets import SearchBox, closest_point, scan_offset
+from .readings import Imu, Odometry, Scan
 from .run import Observation, Trace, run
-from .scan import Scan, SearchBox, closest_point, scan_offset
 from .shapes import Bay, Box, Circle, Goal, Wall
 from .spec import BURGER, LAB_LIMITS, LDS01, SPEC_LIMITS, LidarSpec, Limits, RobotSpec
-from .trajectory import WaypointFollower, WaypointResult, follow, polyline_waypoints, square_waypoints
+from .trajectory import (
+    WaypointFollower,
+    WaypointResult,
+    follow,
+    polyline_waypoints,
+    square_waypoints,
+)
 from .world import World, load_world, sim_world, world_names
 
 __version__ = "0.1.0"

@@ -50,7 +50,7 @@ import numpy as np
 from ._validate import finite_float, instance_of, positive_float
 from .errors import ConfigError, TurtlelabError
 from .readings import Imu, Odometry
-from .scan import Scan
+from .readings import Scan
 from .spec import LAB_LIMITS, Limits
 
 __all__ = ["Robot", "Event", "RobotClosedError", "ContractError", "check_robot"]

@@ -4,7 +4,7 @@ Both are controllers for ``turtlelab.run``: called with an Observation, they ret
 (v, w) or None when parked. Neither knows which backend it drives.
 
 ``ReportParker`` (the report's sections 3.2-4.2): a predefined path of waypoints along the
-wall and into the box. At each step the scan offset (``turtlelab.scan.scan_offset``) shifts
+wall and into the box. At each step the scan offset (``turtlelab.offsets.scan_offset``) shifts
 the point the robot steers to sideways, away from an obstacle in the search box; near the
 goal, parking mode makes the shift smaller. The robot stops and scans at each waypoint.
 
@@ -29,7 +29,7 @@ from .errors import ConfigError, unknown_name_error
 from .frames import compose, interpolate_pose, relative_pose, wrap_angle
 from .geometry import polyline_distance_m
 from .gridplan import ClearanceGrid, NoPathError, plan_path
-from .scan import OFFSET_RULES, SearchBox, scan_offset
+from .offsets import OFFSET_RULES, SearchBox, scan_offset
 from .spec import BURGER, LAB_LIMITS, LDS01, LidarSpec, Limits, RobotSpec
 
 __all__ = ["ReportParker", "BayParker", "report_path", "path_divergence_m"]

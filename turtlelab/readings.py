@@ -1,15 +1,25 @@
-"""What the robot reports about its own motion: odometry and the IMU.
+"""What the robot reports: odometry, the IMU and the LiDAR scan.
 
 Both backends return these same types; stamps are in the backend's clock (``robot.time()``).
+
+The scan: beam i points at ``angle_min_rad + i * angle_increment_rad`` in the sensor frame,
+counter-clockwise from forward (REP 103). Code never assumes 360 beams or index = degree.
+Invalid returns arrive differently per driver (LDS-01: 0.0, LDS-02: NaN, Gazebo: inf);
+``Scan.valid`` marks every one of them, whatever the raw value, and helpers skip them.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Odometry", "Imu"]
+from ._validate import finite_float, nonnegative_float, point_array
+from .errors import ConfigError
+from .frames import robot_to_world
+
+__all__ = ["Odometry", "Imu", "Scan"]
 
 
 @dataclass(frozen=True)
@@ -50,3 +60,80 @@ class Imu:
     stamp_s: float
     yaw_rad: float
     yaw_rate_radps: float
+
+
+@dataclass(frozen=True)
+class Scan:
+    """One full LiDAR revolution.
+
+    ranges_m: (n,) raw ranges as the driver reported them [m] (invalid ones kept as they came)
+    angle_min_rad, angle_increment_rad: beam i at angle_min + i * increment in the sensor frame
+    range_min_m, range_max_m: the sensor's valid window [m], finite with 0 <= min < max
+    stamp_s: time of the revolution [s]
+    sensor_offset_m: (x, y) of the sensor in the robot frame (the Burger's LiDAR sits 32 mm behind the axle)
+    """
+
+    ranges_m: np.ndarray
+    angle_min_rad: float
+    angle_increment_rad: float
+    range_min_m: float
+    range_max_m: float
+    stamp_s: float
+    sensor_offset_m: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self):
+        ranges = np.array(self.ranges_m, dtype=float).reshape(-1)
+        if ranges.size == 0:
+            raise ConfigError("ranges_m must hold at least one beam, got an empty array")
+        try:
+            increment = float(self.angle_increment_rad)
+        except (TypeError, ValueError):
+            increment = math.nan
+        if not (math.isfinite(increment) and increment != 0.0):
+            raise ConfigError(f"angle_increment_rad must be finite and non-zero, got {self.angle_increment_rad!r}")
+        # a NaN or inverted range window would silently mark every beam invalid
+        range_min_m = nonnegative_float("range_min_m", self.range_min_m)
+        range_max_m = finite_float("range_max_m", self.range_max_m)
+        if not range_max_m > range_min_m:
+            raise ConfigError(f"range_max_m must exceed range_min_m = {self.range_min_m!r}, got {self.range_max_m!r}")
+        checked = {
+            "angle_min_rad": finite_float("angle_min_rad", self.angle_min_rad),
+            "angle_increment_rad": increment,
+            "range_min_m": range_min_m,
+            "range_max_m": range_max_m,
+            "stamp_s": finite_float("stamp_s", self.stamp_s),
+            "sensor_offset_m": tuple(point_array("sensor_offset_m", self.sensor_offset_m).tolist()),
+        }
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
+        ranges.setflags(write=False)
+        object.__setattr__(self, "ranges_m", ranges)
+
+    def __len__(self) -> int:
+        return self.ranges_m.size
+
+    @property
+    def angles_rad(self) -> np.ndarray:
+        """(n,) beam angles in the sensor frame [rad]."""
+        return self.angle_min_rad + self.angle_increment_rad * np.arange(self.ranges_m.size)
+
+    @property
+    def valid(self) -> np.ndarray:
+        """(n,) True where the beam returned a range inside [range_min, range_max]."""
+        r = self.ranges_m
+        with np.errstate(invalid="ignore"):
+            return np.isfinite(r) & (r >= self.range_min_m) & (r <= self.range_max_m)
+
+    def points_sensor(self) -> np.ndarray:
+        """(k, 2) valid returns as points in the sensor frame [m]."""
+        ok = self.valid
+        r, a = self.ranges_m[ok], self.angles_rad[ok]
+        return np.column_stack([r * np.cos(a), r * np.sin(a)])
+
+    def points_robot(self) -> np.ndarray:
+        """(k, 2) valid returns in the robot frame [m] (sensor points shifted by the mount offset)."""
+        return self.points_sensor() + np.asarray(self.sensor_offset_m, dtype=float)
+
+    def points_world(self, pose_WR) -> np.ndarray:
+        """(k, 2) valid returns in the world frame, seen from the robot pose ``pose_WR`` [m]."""
+        return robot_to_world(self.points_robot(), pose_WR)

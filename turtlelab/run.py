@@ -24,7 +24,7 @@ from ._validate import positive_float
 from .contract import Event, Robot
 from .kinematics import unicycle_to_wheels
 from .readings import Imu, Odometry
-from .scan import Scan
+from .readings import Scan
 
 __all__ = ["Observation", "KeptScan", "Trace", "run"]
 

@@ -33,7 +33,7 @@ import numpy as np
 from .._validate import finite_float, nonnegative_float, pose_array, positive_float, probability_float
 from ..errors import ConfigError, unknown_name_error
 from ..frames import wrap_angle
-from ..scan import Scan
+from ..readings import Scan
 from ._filterpy import ExtendedKalmanFilter
 from .consistency import chi2_quantile
 from .landmarks import Detections, LandmarkMap, Match, associate, detect_landmarks

@@ -24,7 +24,7 @@ import numpy as np
 from .._validate import integer_at_least, nonnegative_float, points_array, positive_float
 from ..errors import ConfigError
 from ..frames import wrap_angle
-from ..scan import Scan
+from ..readings import Scan
 from .models import landmark_jacobian, landmark_measurement, residual_range_bearing
 
 __all__ = ["LandmarkMap", "Detections", "detect_landmarks", "Match", "associate"]

@@ -35,7 +35,7 @@ import numpy as np
 from .._validate import nonnegative_float, point_array, pose_array, positive_float, probability_float
 from ..errors import ConfigError
 from ..frames import robot_to_world
-from ..scan import Scan
+from ..readings import Scan
 from .raytrace import traverse_cells
 
 __all__ = ["SensorModel", "OccupancyGrid", "UpdateStats", "logit", "probability"]

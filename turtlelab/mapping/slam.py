@@ -27,7 +27,7 @@ import numpy as np
 
 from .._validate import instance_of, integer_at_least, nonnegative_float, pose_array, positive_float
 from ..frames import compose, interpolate_pose, relative_pose, wrap_angle
-from ..scan import Scan
+from ..readings import Scan
 from ..spec import LDS01, LidarSpec
 from .grid import OccupancyGrid
 from .icp import IcpResult, LineTarget, icp

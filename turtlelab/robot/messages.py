@@ -17,7 +17,7 @@ import numpy as np
 from ..errors import TurtlelabError
 from ..frames import wrap_angle
 from ..readings import Imu, Odometry
-from ..scan import Scan
+from ..readings import Scan
 from ..spec import BURGER
 from .profiles import Profile
 

@@ -41,7 +41,7 @@ from ..contract import Robot
 from ..errors import TurtlelabError
 from ..frames import compose, inverse, wrap_angle
 from ..readings import Imu, Odometry
-from ..scan import Scan
+from ..readings import Scan
 from ..spec import BURGER, LAB_LIMITS, Limits
 from .link import RobotConnectionError
 from .messages import MessageError, cmd_vel_message, imu_from_message, odometry_from_message, scan_from_message

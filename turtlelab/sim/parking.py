@@ -28,7 +28,7 @@ from ..errors import ConfigError, unknown_name_error
 from ..frames import robot_to_world, wrap_angle
 from ..parking import BayParker, ReportParker, path_divergence_m, report_path
 from ..run import Trace, run
-from ..scan import SearchBox
+from ..offsets import SearchBox
 from ..spec import BURGER, RobotSpec
 from ..footprint import footprint_clearance_m
 from ..shapes import Box, Circle

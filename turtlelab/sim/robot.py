@@ -31,7 +31,7 @@ from ..errors import ConfigError
 from ..frames import robot_to_world, wrap_angle
 from ..kinematics import integrate_pose, integrate_poses, unicycle_to_wheels
 from ..readings import Imu, Odometry
-from ..scan import Scan
+from ..readings import Scan
 from ..spec import BURGER, LAB_LIMITS, LDS01, LidarSpec, Limits, RobotSpec
 from ..footprint import clearance_m, footprint_collides
 from .noise import SimNoise
