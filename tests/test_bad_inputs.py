@@ -78,7 +78,7 @@ def make_scan(**changes):
         ({"range_min_m": 0.5, "range_max_m": 0.5}, r"range_max_m must exceed range_min_m = 0.5, got 0.5"),
         ({"range_min_m": 3.5, "range_max_m": 0.12}, r"range_max_m must exceed range_min_m = 3.5, got 0.12"),
         ({"angle_min_rad": math.inf}, r"angle_min_rad must be a finite number, got inf"),
-        ({"angle_min_rad": "zero"}, r"angle_min_rad must be a finite number, got 'zero'"),
+        ({"angle_min_rad": "zero"}, r"angle_min_rad must be a finite number, got 'zero' \(str; an int or a float is needed\)"),
         ({"angle_increment_rad": 0.0}, r"angle_increment_rad must be finite and non-zero, got 0.0"),
         ({"angle_increment_rad": "1 deg"}, r"angle_increment_rad must be finite and non-zero, got '1 deg'"),
         ({"stamp_s": math.nan}, r"stamp_s must be a finite number, got nan"),

@@ -1,15 +1,16 @@
 """The shared argument checks: what each accepts, what it returns, and the exact error otherwise."""
 
 import math
+from fractions import Fraction
 
 import numpy as np
 import pytest
 
 from turtlelab import ConfigError
-from turtlelab._validate import integer_at_least, points_array, probability_float
+from turtlelab._validate import finite_float, integer_at_least, points_array, probability_float
 
 
-@pytest.mark.parametrize("value, expected", [(0.5, 0.5), ("0.25", 0.25), (np.float32(0.75), 0.75), (1e-12, 1e-12)])
+@pytest.mark.parametrize("value, expected", [(0.5, 0.5), (Fraction(1, 4), 0.25), (np.float32(0.75), 0.75), (np.array(0.5), 0.5), (1e-12, 1e-12)])
 def test_probability_float_accepts_the_open_unit_interval(value, expected):
     result = probability_float("p", value)
     assert type(result) is float and result == pytest.approx(expected, rel=1e-7)
@@ -23,12 +24,41 @@ def test_probability_float_accepts_the_open_unit_interval(value, expected):
         (-0.1, r"p must lie in \(0, 1\), got -0.1"),
         (math.nan, "p must be a finite number, got nan"),
         ("often", "p must be a finite number, got 'often'"),
+        ("0.25", r"p must be a finite number, got '0.25' \(str; an int or a float is needed\)"),
         (None, "p must be a finite number, got None"),
     ],
 )
 def test_probability_float_rejects(value, message):
     with pytest.raises(ConfigError, match=message):
         probability_float("p", value)
+
+
+class FloatFails(float):
+    """A float subclass whose float() raises: a Real that cannot be read."""
+
+    def __float__(self):
+        raise RuntimeError("no float today")
+
+
+@pytest.mark.parametrize(
+    "value, message",
+    [
+        ("0.1", r"x must be a finite number, got '0.1' \(str; an int or a float is needed\)"),
+        (b"0.1", r"x must be a finite number, got b'0.1' \(bytes; "),
+        (bytearray(b"1"), r"x must be a finite number, got bytearray\(b'1'\) \(bytearray; "),
+        (True, r"x must be a finite number, got True \(bool; "),
+        (np.bool_(False), r"x must be a finite number, got np.False_ \(bool; "),
+        (1j, r"x must be a finite number, got 1j \(complex; "),
+        (np.array([0.5]), r"x must be a finite number, got array\(\[0.5\]\) \(ndarray; "),
+        (10**400, r"x must be a finite number, got 1000.*000: too large for a float"),
+        (Fraction(10**400, 3), r"x must be a finite number, got Fraction\(.*\): too large for a float"),
+        (FloatFails(1.0), r"x must be a finite number, got 1.0 \(FloatFails\), whose float\(\) fails: RuntimeError\('no float today'\)"),
+        (-math.inf, r"x must be a finite number, got -inf"),
+    ],
+)
+def test_finite_float_takes_real_numbers_only(value, message):
+    with pytest.raises(ConfigError, match=message):
+        finite_float("x", value)
 
 
 @pytest.mark.parametrize("value", [3, np.int64(3), 10])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 import reprlib
 
 import numpy as np
@@ -10,12 +11,29 @@ import numpy as np
 from .errors import ConfigError
 
 
-def finite_float(name: str, value: object) -> float:
-    """``value`` as a float; ConfigError unless it is a finite real number."""
+def real_number(name: str, value: object) -> float:
+    """``value`` as a float; ConfigError unless it is a real number.
+
+    Real numbers are ints, floats, fractions and numpy's integer and floating scalars or 0-d
+    arrays. Not numbers, though ``float()`` would take them: text (``"0.1"``, ``b"0.1"``,
+    bytearray), booleans (``True`` would be 1.0), complex numbers, and anything whose
+    ``float()`` fails (an integer or fraction too large for a float: ``10**400``).
+    """
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]  # the 0-d array's scalar
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ConfigError(f"{name} must be a finite number, got {reprlib.repr(value)} ({type(value).__name__}; an int or a float is needed)")
     try:
-        number = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise ConfigError(f"{name} must be a finite number, got {value!r}") from None
+        return float(value)
+    except OverflowError:
+        raise ConfigError(f"{name} must be a finite number, got {reprlib.repr(value)}: too large for a float") from None
+    except Exception as error:  # a Real whose __float__ fails: its own error, named
+        raise ConfigError(f"{name} must be a finite number, got {reprlib.repr(value)} ({type(value).__name__}), whose float() fails: {error!r}") from None
+
+
+def finite_float(name: str, value: object) -> float:
+    """``value`` as a float; ConfigError unless it is a finite real number (see :func:`real_number`)."""
+    number = real_number(name, value)
     if not math.isfinite(number):
         raise ConfigError(f"{name} must be a finite number, got {value!r}")
     return number

@@ -17,9 +17,11 @@ Element by element:
 ``imu() -> Imu``
     IMU yaw and yaw rate.
 ``drive(v_mps, w_radps) -> (v, w)``
-    Command body velocities. NaN or inf stops the robot and raises ConfigError; anything
-    else is clamped to ``limits`` (including each wheel, keeping the curvature) and the
-    command actually sent is returned and kept as ``last_command``.
+    Command body velocities: real numbers (int, float, numpy scalars and 0-d arrays). A
+    finite command is clamped to ``limits`` (including each wheel, keeping the curvature) and
+    the command actually sent is returned and kept as ``last_command``. Anything else (NaN,
+    inf, ``10**400``, text such as ``"0.1"``, ``True``) stops the robot and raises
+    ConfigError; a command the backend fails to send stops the robot and re-raises.
 ``stop()``
     Command zero velocity now.
 ``sleep(dt_s)``
@@ -127,11 +129,11 @@ class Robot(abc.ABC):
         try:
             v = finite_float("v_mps", v_mps)
             w = finite_float("w_radps", w_radps)
-        except ConfigError:
-            self.stop()
+            v, w = self._limits.clamp(v, w)
+            self._send_command(v, w)
+        except BaseException:  # a bad number, a refusing backend, Ctrl-C: no command survives its failure
+            self._stop_after_failure()
             raise
-        v, w = self._limits.clamp(v, w)
-        self._send_command(v, w)
         self._last_command = (v, w)
         return v, w
 
@@ -141,6 +143,13 @@ class Robot(abc.ABC):
             return
         self._send_command(0.0, 0.0)
         self._last_command = (0.0, 0.0)
+
+    def _stop_after_failure(self) -> None:
+        """Stop after a failed drive(); a stop that fails too must not hide the first error."""
+        try:
+            self.stop()
+        except Exception:  # last_command keeps saying what was last sent
+            pass
 
     def sleep(self, dt_s: float) -> None:
         """Let dt_s > 0 seconds pass (simulated time on the simulator, wall time on a robot)."""
@@ -254,15 +263,15 @@ def check_robot(robot: Robot, *, dt_s: float = 0.1, drive_test: bool = True) -> 
         _require(robot.last_command == (0.0, 0.0), f"stop() must leave last_command (0, 0), got {robot.last_command}")
         _require(sent[0] > 0 and sent[1] < 0, f"clamping must keep the command's direction, got {sent}")
 
-        robot.drive(0.05, 0.0)
-        for bad in ((math.nan, 0.0), (0.0, math.inf)):
+        for bad in ((math.nan, 0.0), (0.0, math.inf), (10**400, 0.0), ("0.05", 0.0), (0.0, True)):
+            robot.drive(0.05, 0.0)
             try:
                 robot.drive(*bad)
             except ConfigError:
                 pass
             else:
-                raise ContractError(f"drive{bad} must raise ConfigError")
-            _require(robot.last_command == (0.0, 0.0), f"drive{bad} must stop the robot, last_command is {robot.last_command}")
+                raise ContractError(f"drive{bad!r} must raise ConfigError")
+            _require(robot.last_command == (0.0, 0.0), f"drive{bad!r} must stop the robot, last_command is {robot.last_command}")
 
         start = robot.odometry().pose
         robot.drive(0.05, 0.0)

@@ -68,8 +68,8 @@ def test_commands_are_clamped_each_wheel_too(make_robot):
     assert sent[1] / sent[0] == pytest.approx(2.5 / 0.2)
 
 
-@pytest.mark.parametrize("bad", [(math.nan, 0.0), (0.1, math.inf), ("fast", 0.0)])
-def test_nan_and_inf_stop_the_robot_and_raise(make_robot, bad):
+@pytest.mark.parametrize("bad", [(math.nan, 0.0), (0.1, math.inf), ("fast", 0.0), (10**400, 0.0), ("0.1", 0.0), (0.1, True), (b"0.1", 0.0)])
+def test_bad_commands_stop_the_robot_and_raise(make_robot, bad):
     robot, link = make_robot()
     robot.drive(0.1, 0.0)
     with pytest.raises(ConfigError, match="must be a finite number"):
