@@ -113,7 +113,7 @@ def test_invalid_gains_are_config_errors_naming_the_gain(kwargs, name):
 
 
 def test_gains_are_stored_as_floats_and_zero_is_allowed():
-    gains = Gains("1.5", 0)
+    gains = Gains(np.float32(1.5), 0)
     assert gains.k_x == 1.5 and isinstance(gains.k_x, float)
     step = move_to(world_point(0.3, 0.2), POSE, gains)
     assert step.w_radps == 0.0  # K_theta = 0: no turn at all

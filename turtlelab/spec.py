@@ -16,7 +16,14 @@ import numpy as np
 from ._validate import finite_float, positive_float
 from .errors import ConfigError
 
-__all__ = ["Limits", "RobotSpec", "LidarSpec", "BURGER", "LDS01", "LAB_LIMITS", "SPEC_LIMITS"]
+__all__ = ["Limits", "SPEC_MAX_LINEAR_MPS", "SPEC_MAX_ANGULAR_RADPS", "RobotSpec", "LidarSpec", "BURGER", "LDS01", "LAB_LIMITS", "SPEC_LIMITS"]
+
+
+# the Burger's spec sheet (ROBOTIS e-Manual): the top speeds a Limits may ask for by default
+SPEC_MAX_LINEAR_MPS = 0.22
+SPEC_MAX_ANGULAR_RADPS = 2.84
+# beyond_spec=True lifts the spec check up to this factor: anything faster is a typo, not a robot
+BEYOND_SPEC_FACTOR = 100.0
 
 
 @dataclass(frozen=True)
@@ -30,21 +37,37 @@ class Limits:
 
     ``max_wheel_mps`` defaults to the larger of the two body limits expressed at the wheel,
     ``max(max_linear_mps, max_angular_radps * half_track_m)``.
+
+    The body limits may not exceed the Burger's spec sheet, 0.22 m/s and 2.84 rad/s: a
+    faster simulated robot needs ``beyond_spec=True`` (up to 100 times the spec), and a real
+    Burger's firmware caps its speed anyway. The wheel limit can only slow a command
+    further, so it is not held to the spec.
     """
 
     max_linear_mps: float = 0.16
     max_angular_radps: float = 2.5
     half_track_m: float = 0.080
     max_wheel_mps: float | None = None
+    beyond_spec: bool = field(default=False, kw_only=True)
 
     def __post_init__(self):
-        positive_float("max_linear_mps", self.max_linear_mps)
-        positive_float("max_angular_radps", self.max_angular_radps)
-        positive_float("half_track_m", self.half_track_m)
+        if not isinstance(self.beyond_spec, bool):
+            raise ConfigError(f"beyond_spec must be True or False, got {self.beyond_spec!r}")
+        for name, spec_max, unit in (("max_linear_mps", SPEC_MAX_LINEAR_MPS, "m/s"), ("max_angular_radps", SPEC_MAX_ANGULAR_RADPS, "rad/s")):
+            value = positive_float(name, getattr(self, name))
+            object.__setattr__(self, name, value)
+            if value > BEYOND_SPEC_FACTOR * spec_max:
+                raise ConfigError(f"{name} must be at most {BEYOND_SPEC_FACTOR:g} times the Burger's {spec_max:g} {unit}, got {value!r}")
+            if value > spec_max and not self.beyond_spec:
+                raise ConfigError(
+                    f"{name} must be at most the Burger's spec-sheet {spec_max:g} {unit}, got {value!r}; "
+                    "for a faster simulated robot pass beyond_spec=True"
+                )
+        object.__setattr__(self, "half_track_m", positive_float("half_track_m", self.half_track_m))
         if self.max_wheel_mps is None:
             derived = max(self.max_linear_mps, self.max_angular_radps * self.half_track_m)
             object.__setattr__(self, "max_wheel_mps", derived)
-        positive_float("max_wheel_mps", self.max_wheel_mps)
+        object.__setattr__(self, "max_wheel_mps", positive_float("max_wheel_mps", self.max_wheel_mps))
 
     def clamp(self, v_mps: float, w_radps: float) -> tuple[float, float]:
         """(v, w) limited to this envelope; inputs must already be finite."""
@@ -131,7 +154,7 @@ class RobotSpec:
     )
     lidar_offset_m: tuple[float, float] = (-0.032, 0.0)  # base_scan in base_link, behind the axle
     encoder_ticks_per_rev: int = 4096
-    spec_limits: Limits = field(default_factory=lambda: Limits(0.22, 2.84, 0.080))
+    spec_limits: Limits = field(default_factory=lambda: Limits(SPEC_MAX_LINEAR_MPS, SPEC_MAX_ANGULAR_RADPS, 0.080))
 
     @property
     def footprint(self) -> np.ndarray:

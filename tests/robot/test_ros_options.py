@@ -10,7 +10,7 @@ import pytest
 import turtlelab
 from turtlelab import ConfigError, MissingExtraError
 from turtlelab.robot import connect as connect_module
-from turtlelab.robot.connect import SimulatorOptionWarning, _host, _port, _profile, _start_pose
+from turtlelab.robot.connect import BeyondSpecWarning, SimulatorOptionWarning, _host, _port, _profile, _start_pose
 
 
 @pytest.fixture(autouse=True)
@@ -121,3 +121,11 @@ def test_importing_turtlelab_does_not_import_roslibpy():
     code = "import sys, turtlelab, turtlelab.robot; print(sorted(m for m in ('roslibpy', 'websockets', 'ipywidgets', 'autobahn') if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_limits_beyond_the_spec_warn_that_the_firmware_caps_them(monkeypatch):
+    monkeypatch.setattr(connect_module, "RosRobot", lambda link, **options: options)
+    with pytest.warns(BeyondSpecWarning, match=r"limits 0.5 m/s, 2.5 rad/s are beyond the Burger's spec .* firmware caps its speed anyway"):
+        options = turtlelab.connect("ros", limits=turtlelab.Limits(0.5, 2.5, beyond_spec=True))
+    assert options["limits"].max_linear_mps == 0.5  # passed on as asked: the firmware has the last word
+    turtlelab.connect("ros", limits=turtlelab.Limits(0.22, 2.84))  # the spec itself: no warning (warnings are errors here)

@@ -7,7 +7,7 @@ roslibpy is imported only when connecting; without it the error names
 ``pip install "turtlelab[ros]"``.
 """
 
-from .connect import HOST_ENV, PORT_ENV, PROFILE_ENV, SimulatorOptionWarning, connect_ros
+from .connect import HOST_ENV, PORT_ENV, PROFILE_ENV, BeyondSpecWarning, SimulatorOptionWarning, connect_ros
 from .link import RobotConnectionError, RosbridgeLink
 from .messages import MessageError
 from .profiles import PROFILES, Profile
@@ -24,6 +24,7 @@ __all__ = [
     "RobotConnectionError",
     "MessageError",
     "SimulatorOptionWarning",
+    "BeyondSpecWarning",
     "HOST_ENV",
     "PORT_ENV",
     "PROFILE_ENV",

@@ -30,13 +30,13 @@ import numpy as np
 from .._validate import pose_array, positive_float
 from ..errors import ConfigError
 from ..frames import wrap_angle
-from ..spec import LAB_LIMITS, Limits
+from ..spec import LAB_LIMITS, SPEC_MAX_ANGULAR_RADPS, SPEC_MAX_LINEAR_MPS, Limits
 from ..world import World, load_world
 from .link import RosbridgeLink
 from .profiles import profile_named
 from .ros_robot import RosRobot
 
-__all__ = ["connect_ros", "SimulatorOptionWarning", "HOST_ENV", "PORT_ENV", "PROFILE_ENV"]
+__all__ = ["connect_ros", "SimulatorOptionWarning", "BeyondSpecWarning", "HOST_ENV", "PORT_ENV", "PROFILE_ENV"]
 
 HOST_ENV = "TURTLELAB_ROS_HOST"
 PORT_ENV = "TURTLELAB_ROS_PORT"
@@ -47,6 +47,10 @@ _HOST_PATTERN = re.compile(r"^[A-Za-z0-9.\-:\[\]]+$")  # a name, IPv4 or bracket
 
 class SimulatorOptionWarning(UserWarning):
     """A simulator option was given to the ros backend, where the real world is used."""
+
+
+class BeyondSpecWarning(UserWarning):
+    """Limits beyond the Burger's spec were given to the ros backend, whose firmware caps them."""
 
 
 def _from_env(value, name: str, env: str):
@@ -140,6 +144,14 @@ def connect_ros(
         raise ConfigError(f"deadman_s must exceed the 0.1 s re-publish period, got {deadman_s!r}")
     if not isinstance(limits, Limits):
         raise ConfigError(f"limits must be a turtlelab.Limits, got {limits!r}")
+    if limits.max_linear_mps > SPEC_MAX_LINEAR_MPS or limits.max_angular_radps > SPEC_MAX_ANGULAR_RADPS:
+        warnings.warn(
+            f"limits {limits.max_linear_mps:g} m/s, {limits.max_angular_radps:g} rad/s are beyond the Burger's spec "
+            f"({SPEC_MAX_LINEAR_MPS:g} m/s, {SPEC_MAX_ANGULAR_RADPS:g} rad/s): the robot's firmware caps its speed anyway "
+            "(the ROS 2 firmware at about 0.21 m/s and 2.64 rad/s), so commands above that are not driven as sent",
+            BeyondSpecWarning,
+            stacklevel=3,
+        )
     start_pose = _start_pose(world, start)
     ignored = {k: v for k, v in {"world": world, "start": start, "seed": seed, "noise": noise}.items() if v is not None}
     if ignored:
