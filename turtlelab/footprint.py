@@ -16,7 +16,7 @@ from .frames import world_to_robot
 from .geometry import distance_to_shapes_m, segment_distances_m
 from .spec import RobotSpec
 
-__all__ = ["footprint_collides", "footprint_rectangle", "clearance_m", "footprint_clearance_m"]
+__all__ = ["footprint_collides", "footprints_touch", "footprint_rectangle", "clearance_m", "footprint_clearance_m"]
 
 
 def footprint_rectangle(spec: RobotSpec) -> tuple[float, float, float, float]:
@@ -47,6 +47,45 @@ def footprint_collides(world, pose_WR, spec: RobotSpec) -> bool:
         if np.any(np.hypot(*(centers - nearest).T) <= world.circle_array[:, 2]):
             return True
     return False
+
+
+def footprints_touch(world, poses_WR, spec: RobotSpec, margin_m=0.0) -> np.ndarray:
+    """(n,) True where the footprint at each of the (n, 3) poses touches a segment or circle of ``world``.
+
+    ``margin_m`` (a number or one per pose) grows the rectangle by that much on every side,
+    or shrinks it when negative: a margin of -1 mm asks "does anything reach more than 1 mm
+    into the footprint?". The same Liang-Barsky and nearest-point tests as
+    :func:`footprint_collides`, for all poses at once.
+    """
+    poses = np.asarray(poses_WR, dtype=float).reshape(-1, 3)
+    margin = np.broadcast_to(np.asarray(margin_m, dtype=float), (len(poses),))[:, None]  # (n, 1)
+    x_min, y_min, x_max, y_max = footprint_rectangle(spec)
+    x_min, y_min, x_max, y_max = x_min - margin, y_min - margin, x_max + margin, y_max + margin
+    c, s = np.cos(poses[:, 2:3]), np.sin(poses[:, 2:3])  # (n, 1)
+
+    def to_robot(points_W):  # (k, 2) world points -> robot-frame x and y, each (n, k)
+        dx, dy = points_W[:, 0] - poses[:, 0:1], points_W[:, 1] - poses[:, 1:2]
+        return c * dx + s * dy, -s * dx + c * dy
+
+    touching = np.zeros(len(poses), dtype=bool)
+    if len(world.segments):
+        ax, ay = to_robot(world.segments[:, 0])
+        bx, by = to_robot(world.segments[:, 1])
+        dx, dy = bx - ax, by - ay
+        p = np.stack([-dx, dx, -dy, dy], axis=-1)  # (n, S, 4)
+        q = np.stack([ax - x_min, x_max - ax, ay - y_min, y_max - ay], axis=-1)
+        parallel_outside = np.any((p == 0.0) & (q < 0.0), axis=-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = q / p
+        s_enter = np.max(np.where(p < 0.0, ratio, 0.0), axis=-1, initial=0.0)
+        s_leave = np.min(np.where(p > 0.0, ratio, 1.0), axis=-1, initial=1.0)
+        touching |= np.any(~parallel_outside & (s_enter <= s_leave), axis=1)
+    if len(world.circle_array):
+        cx, cy = to_robot(world.circle_array[:, :2])
+        gap_x = cx - np.clip(cx, x_min, x_max)
+        gap_y = cy - np.clip(cy, y_min, y_max)
+        touching |= np.any(np.hypot(gap_x, gap_y) <= world.circle_array[:, 2], axis=1)
+    return touching
 
 
 def clearance_m(world, point_W) -> float:

@@ -1,9 +1,12 @@
-"""The broad phase that remembers a clearance bound changes no result of a seeded run.
+"""The broad phase and the swept contact test change no result of an ordinary seeded run.
 
-``SimRobot`` once computed the clearance to the world on every ``sleep``; now it keeps a
-lower bound (the last clearance minus the distance driven since) and computes afresh only
-when that bound falls short. The robot below is the first version, kept as the oracle:
-every pose, odometry reading, scan and event of a seeded run must agree bit for bit.
+``SimRobot`` once computed the clearance to the world on every ``sleep`` and tested the
+footprint only at the end of each 10 ms step, bisecting the step that touched; now it keeps
+a lower bound on the clearance (the last clearance minus the distance driven since) and
+tests the whole arc of every step (swept). The robot below is the first version, kept as
+the oracle: where the first version saw every contact (these runs drive into the box and
+the wall at lab speeds), every pose, odometry reading, scan and event of a seeded run must
+agree bit for bit.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ import numpy as np
 import pytest
 
 from turtlelab.control import move_to
+from turtlelab.kinematics import integrate_pose
 from turtlelab.sim import SimRobot
 from turtlelab.footprint import clearance_m, footprint_collides
 
@@ -30,6 +34,17 @@ class FirstSimRobot(SimRobot):
                 return k, self._bisect_contact(previous, v_true[k], w_true[k], h)
             previous = pose
         return None
+
+    def _bisect_contact(self, free_pose, v, w, h):
+        """The last free pose along the arc from ``free_pose`` (free) to its end (touching), to 2^-16 of the step."""
+        free, touching = 0.0, 1.0
+        for _ in range(16):
+            mid = 0.5 * (free + touching)
+            if footprint_collides(self.world, integrate_pose(free_pose, v, w, mid * h), self.spec):
+                touching = mid
+            else:
+                free = mid
+        return integrate_pose(free_pose, v, w, free * h)
 
 
 def drive_to_each(robot, goals, steps_per_goal=150):

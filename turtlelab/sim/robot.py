@@ -9,7 +9,8 @@ Each ``sleep(dt)`` advances simulated time in internal steps of 10 ms. In each s
    an exact arc per step (``kinematics.integrate_poses``).
 3. The gyro reads w + bias + white noise; its integral is the IMU yaw.
 4. Odometry integrates the encoder distance along the IMU yaw, as the Burger's own node does.
-5. If the footprint would touch anything, the robot stops at the contact (found by
+5. If the footprint would touch anything anywhere along the step's arc (a swept test, so
+   no speed tunnels through a wall), the robot stops at the first contact (found by
    bisection) and a "collision" event is recorded; it never passes through.
 
 The LiDAR completes a revolution every 0.2 s; ``scan()`` returns the latest one, cast
@@ -33,7 +34,7 @@ from ..kinematics import integrate_pose, integrate_poses, unicycle_to_wheels
 from ..readings import Imu, Odometry
 from ..readings import Scan
 from ..spec import BURGER, LAB_LIMITS, LDS01, LidarSpec, Limits, RobotSpec
-from ..footprint import clearance_m, footprint_collides
+from ..footprint import clearance_m, footprint_clearance_m, footprint_collides, footprints_touch
 from .noise import SimNoise
 from .raycast import cast_rays
 from ..world import World, load_world
@@ -42,6 +43,7 @@ __all__ = ["SimRobot", "SUBSTEP_S"]
 
 SUBSTEP_S = 0.01  # internal integration step [s]
 _BISECTION_STEPS = 16  # contact found to within 2^-16 of one internal step
+_SWEEP_TOLERANCE_M = 1e-4  # an arc this short (any point's travel) between free poses counts as free: overlap < 0.05 mm
 _BOUND_SLACK_M = 1e-9  # a remembered clearance bound must beat the margin by this much to be trusted
 
 
@@ -207,21 +209,70 @@ class SimRobot(Robot):
         self._in_contact = False  # placed on free floor: the next contact is a new collision
 
     def _first_contact(self, poses, v_true, w_true, h):
-        """(k, pose) of the first internal step that would touch anything, or None.
+        """(k, pose) of the first internal step whose arc would touch anything, or None.
+
+        Contact is continuous: every pose along every arc counts, not only the ends of the
+        10 ms steps, so no speed carries the footprint through a wall.
 
         Broad phase: no footprint point moves further than |v| h + R |w| h in a step (R the
         footprint's bounding radius), so with more clearance than that, nothing is checked.
+
+        Swept phase: any pose on the arc of step k is within d_k / 2 of one of its ends
+        (d_k = |v_k| h + R |w_k| h), so when the footprint at both ends, grown by d_k / 2
+        on every side, touches nothing, neither does any pose in between. All ends are
+        tested at once; only a step with an end that near a shape is searched exactly
+        (``_sweep_step``).
         """
         radius = self.spec.bounding_radius_m
-        travel = float(np.sum(np.abs(v_true) * h + radius * np.abs(w_true) * h))
-        if not self._in_contact and self._clear_by_more_than(radius + travel):
+        reach = np.abs(v_true) * h + radius * np.abs(w_true) * h  # (n,) d_k [m]
+        if not self._in_contact and self._clear_by_more_than(radius + float(np.sum(reach))):
             return None
-        previous = self._pose_true
-        for k, pose in enumerate(poses):
-            if footprint_collides(self.world, pose, self.spec):
-                return k, self._bisect_contact(previous, v_true[k], w_true[k], h)
-            previous = pose
+        ends = np.concatenate([self._pose_true[None, :], poses])  # step k runs from ends[k] to ends[k + 1]
+        margin = 0.5 * np.maximum(np.append(reach, 0.0), np.insert(reach, 0, 0.0))  # each end: half its steps' larger reach
+        near = footprints_touch(self.world, ends, self.spec, margin)
+        gaps: dict[int, float] = {}  # exact footprint clearance of ends[i], computed when needed
+
+        def gap(i: int) -> float:
+            if i not in gaps:
+                gaps[i] = footprint_clearance_m(self.world, ends[i], self.spec)
+            return gaps[i]
+
+        for k in np.flatnonzero(near[:-1] | near[1:]):
+            free_fraction = self._sweep_step(ends[k], v_true[k], w_true[k], h, gap(k), gap(k + 1))
+            if free_fraction is not None:
+                return int(k), integrate_pose(ends[k], v_true[k], w_true[k], free_fraction * h)
         return None
+
+    def _sweep_step(self, start_pose, v, w, h, gap_start_m, gap_end_m) -> float | None:
+        """The fraction of the step at the last free pose before the first contact along its arc, or None.
+
+        The footprint clearance changes no faster than a footprint point moves, at most
+        s = |v| + R |w|. So an interval [lo, hi] of the step whose ends have clearances
+        g_lo, g_hi holds no contact when  g_lo + g_hi > s (hi - lo) h.  Otherwise it is
+        halved, earlier half first, until a contact is bracketed to 2^-16 of the step
+        (halving towards a touching end is plain bisection, so a simple contact is found
+        exactly where bisection finds it), or until the interval is too short for any
+        point to move more than ``_SWEEP_TOLERANCE_M``.
+        """
+        speed = abs(v) + self.spec.bounding_radius_m * abs(w)
+
+        def gap(fraction: float) -> float:
+            return footprint_clearance_m(self.world, integrate_pose(start_pose, v, w, fraction * h), self.spec)
+
+        def first_contact(lo, gap_lo, hi, gap_hi, depth) -> float | None:
+            reach_m = speed * (hi - lo) * h
+            if gap_hi > 0.0 and (gap_lo + gap_hi > reach_m or reach_m <= _SWEEP_TOLERANCE_M):
+                return None  # free all the way
+            if depth == _BISECTION_STEPS:
+                return lo if gap_hi == 0.0 else None
+            mid = 0.5 * (lo + hi)
+            gap_mid = gap(mid)
+            found = first_contact(lo, gap_lo, mid, gap_mid, depth + 1)
+            if found is None and gap_mid > 0.0:
+                found = first_contact(mid, gap_mid, hi, gap_hi, depth + 1)
+            return found
+
+        return first_contact(0.0, gap_start_m, 1.0, gap_end_m, 0)
 
     def _clear_by_more_than(self, margin_m: float) -> bool:
         """``clearance_m(world, true position) > margin_m``, computed only when a remembered bound falls short.
@@ -244,17 +295,6 @@ class SimRobot(Robot):
         if self._clearance_known is not None:
             world, bound = self._clearance_known
             self._clearance_known = (world, bound - distance_m)
-
-    def _bisect_contact(self, free_pose, v, w, h) -> np.ndarray:
-        """The last free pose along the arc from ``free_pose`` (free) to its end (touching)."""
-        free, touching = 0.0, 1.0
-        for _ in range(_BISECTION_STEPS):
-            mid = 0.5 * (free + touching)
-            if footprint_collides(self.world, integrate_pose(free_pose, v, w, mid * h), self.spec):
-                touching = mid
-            else:
-                free = mid
-        return integrate_pose(free_pose, v, w, free * h)
 
     def _cast_scan(self, pose: np.ndarray, stamp_s: float) -> Scan:
         lidar, noise = self.lidar, self.noise
