@@ -42,12 +42,19 @@ A world is a small TOML file an instructor can edit (see ``turtlelab/worlds/``):
     walls = true                       # optional: build the three-sided box
 
 Loading validates everything first and builds the World only at the end, so a bad file is
-an error naming the file, the key and the value, and nothing is half-loaded.
+an error naming the file, the key and the value, and nothing is half-loaded. Every key is
+optional, but a file must hold at least one (an empty file is refused as a mistake); without
+``start`` the robot starts at (0, 0) facing +x. Coordinates, sizes and radii lie within
+100 m (``MAX_EXTENT_M``: a lab room, not a typo of 1e30), headings within +-720 degrees.
+The start must leave the robot free: its footprint touching nothing, outside every box
+(boxes are solid) and inside the arena.
 """
 
 from __future__ import annotations
 
 import math
+import os
+import reprlib
 import sys
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -59,6 +66,7 @@ from .contract import ContractError, Robot
 from .data import data_path, list_data
 from .errors import ConfigError, WorldFileError, unknown_name_error
 from .footprint import footprint_collides
+from .frames import world_to_robot
 from .frames import wrap_angle
 from .shapes import Bay, Box, Circle, Goal, Wall
 from .spec import BURGER
@@ -68,7 +76,15 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
-__all__ = ["World", "load_world", "world_names", "sim_world"]
+__all__ = ["World", "load_world", "world_names", "sim_world", "MAX_EXTENT_M"]
+
+MAX_EXTENT_M = 100.0
+"""The largest coordinate, size or radius a world file may give [m]."""
+MAX_HEADING_DEG = 720.0
+"""Headings in a world file lie within +-720 degrees (two turns either way; 1e308 degrees is no heading)."""
+
+_VALUE_REPR = reprlib.Repr()
+_VALUE_REPR.maxstring, _VALUE_REPR.maxother, _VALUE_REPR.maxlong = 80, 80, 40
 
 
 @dataclass(frozen=True)
@@ -84,6 +100,7 @@ class World:
     bays: dict[str, Bay] = field(default_factory=dict)
     description: str = ""
     source: str = "<memory>"
+    arena: tuple[float, float] | None = None  # (width, height) [m] of the walled arena at (0, 0), if any
 
     @cached_property
     def segments(self) -> np.ndarray:
@@ -112,6 +129,25 @@ class World:
         allpoints = np.concatenate(points)
         return (*map(float, allpoints.min(axis=0)), *map(float, allpoints.max(axis=0)))
 
+    def placement_problem(self, pose_WR, spec=BURGER) -> str | None:
+        """Why the robot may not stand at ``pose_WR`` [x, y, theta], or None when it is free there.
+
+        Free means: the footprint touches no wall, box edge or circle, lies in no box
+        (boxes are solid, so a footprint wholly inside one touches no edge yet is not free),
+        and stands inside the arena.
+        """
+        if footprint_collides(self, pose_WR, spec):
+            return "puts the robot's footprint inside an obstacle"
+        for i, box in enumerate(self.boxes):
+            along, across = world_to_robot(np.asarray(pose_WR[:2], dtype=float), (*box.center, box.heading_rad))
+            if abs(along) <= 0.5 * box.size[0] and abs(across) <= 0.5 * box.size[1]:
+                return f"puts the robot inside box[{i}] at {list(box.center)} (boxes are solid)"
+        if self.arena is not None:
+            width, height = self.arena
+            if not (0.0 < pose_WR[0] < width and 0.0 < pose_WR[1] < height):
+                return f"puts the robot outside the arena (0, 0)..({width:g}, {height:g})"
+        return None
+
     @property
     def start_pose(self) -> np.ndarray:
         return np.array(self.start, dtype=float)
@@ -134,8 +170,13 @@ def world_names() -> list[str]:
     return [p.stem for p in list_data("worlds", "*.toml")]
 
 
-def load_world(name_or_path: str | Path) -> World:
+def load_world(name_or_path: str | os.PathLike) -> World:
     """Load a world by shipped name ("parking") or by path to a .toml file."""
+    if not isinstance(name_or_path, (str, os.PathLike)):
+        raise ConfigError(
+            f"world must be a shipped world's name ({', '.join(map(repr, world_names()))}) or a path to a .toml file, "
+            f"got {_shown(name_or_path)} ({type(name_or_path).__name__})"
+        )
     text_path = Path(name_or_path)
     if text_path.suffix == ".toml" or text_path.is_file():
         path = text_path
@@ -144,13 +185,47 @@ def load_world(name_or_path: str | Path) -> World:
         if str(name_or_path) not in names:
             raise unknown_name_error("world", str(name_or_path), names)
         path = data_path("worlds", f"{name_or_path}.toml")
+    return _WorldParser(path).parse(_read_toml(path))
+
+
+def _shown(value: object) -> str:
+    """``repr(value)``, shortened when long (an integer of 400 digits shows its ends)."""
+    text = repr(value)
+    return text if len(text) <= 120 else _VALUE_REPR.repr(value)
+
+
+def _read_toml(path: Path) -> dict:
+    """The parsed TOML of ``path``; WorldFileError naming the file for whatever keeps it from being read."""
     try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+        data = path.read_bytes()
     except FileNotFoundError:
         raise WorldFileError(f"{path}: no such world file") from None
+    except IsADirectoryError:
+        raise WorldFileError(f"{path}: is a directory, not a world file") from None
+    except PermissionError:
+        raise WorldFileError(f"{path}: cannot be read: permission denied") from None
+    except OSError as error:  # a symlink loop, a name too long, an I/O error
+        raise WorldFileError(f"{path}: cannot be read: {error.strerror or error}") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise WorldFileError(
+            f"{path}: not a text file (a world file is UTF-8 TOML): byte {data[error.start:error.start + 1]!r} at offset {error.start}"
+        ) from None
+    try:
+        raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise WorldFileError(f"{path}: not valid TOML: {error}") from None
-    return _WorldParser(path).parse(raw)
+    except RecursionError:
+        raise WorldFileError(f"{path}: not valid TOML for a world: arrays or tables nested too deeply") from None
+    except ValueError as error:  # an integer of more than 4300 digits
+        raise WorldFileError(f"{path}: not valid TOML for a world: {error}") from None
+    if not raw:
+        raise WorldFileError(
+            f"{path}: the file holds no keys; a world needs at least a start, "
+            "e.g. arena = [4.0, 4.0] and start = { x = 2.0, y = 2.0, heading_deg = 0 }"
+        )
+    return raw
 
 
 class _WorldParser:
@@ -162,7 +237,7 @@ class _WorldParser:
         self.path = path
 
     def fail(self, key: str, problem: str, value: object) -> WorldFileError:
-        return WorldFileError(f"{self.path}: {key}: {problem}, got {value!r}")
+        return WorldFileError(f"{self.path}: {key}: {problem}, got {_shown(value)}")
 
     # ----- field readers -----
     def table(self, key: str, value: object, required: set[str], optional: set[str]) -> dict:
@@ -177,11 +252,13 @@ class _WorldParser:
                 raise self.fail(key, f"missing required key {name!r}", value)
         return value
 
-    def number(self, key: str, value: object, positive: bool = False) -> float:
+    def number(self, key: str, value: object, positive: bool = False, limit: float = MAX_EXTENT_M, unit: str = "m") -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.fail(key, "must be a number", value)
-        if not math.isfinite(value):
+        if isinstance(value, float) and not math.isfinite(value):
             raise self.fail(key, "must be finite", value)
+        if not -limit <= value <= limit:  # compared exactly: an int such as 10**400 is no float
+            raise self.fail(key, f"must lie within +-{limit:g} {unit}", value)
         if positive and value <= 0:
             raise self.fail(key, "must be > 0", value)
         return float(value)
@@ -193,7 +270,8 @@ class _WorldParser:
 
     def heading(self, key: str, table: dict) -> float:
         """``heading_deg`` in radians, wrapped to (-pi, pi] (270 deg is -90 deg)."""
-        return wrap_angle(math.radians(self.number(f"{key}.heading_deg", table.get("heading_deg", 0.0))))
+        degrees = self.number(f"{key}.heading_deg", table.get("heading_deg", 0.0), limit=MAX_HEADING_DEG, unit="degrees")
+        return wrap_angle(math.radians(degrees))
 
     def name(self, key: str, value: object) -> str:
         if not isinstance(value, str) or not value.strip():
@@ -217,8 +295,9 @@ class _WorldParser:
             raise self.fail("description", "must be a string", description)
 
         walls = []
+        arena = None
         if "arena" in raw:
-            width, height = self.pair("arena", raw["arena"], positive=True)
+            width, height = arena = self.pair("arena", raw["arena"], positive=True)
             corners = [(0.0, 0.0), (width, 0.0), (width, height), (0.0, height)]
             walls += [Wall(corners[i], corners[(i + 1) % 4]) for i in range(4)]
         for i, entry in enumerate(self.entries(raw, "wall")):
@@ -274,13 +353,20 @@ class _WorldParser:
             t = self.table("start", raw["start"], {"x", "y"}, {"heading_deg"})
             start = (self.number("start.x", t["x"]), self.number("start.y", t["y"]), self.heading("start", t))
 
-        world = World(name, start, tuple(walls), tuple(boxes), tuple(circles), goals, bays, description, str(self.path))
+        world = World(name, start, tuple(walls), tuple(boxes), tuple(circles), goals, bays, description, str(self.path), arena)
         self.check_start_is_free(world, raw.get("start"))
         return world
 
     def check_start_is_free(self, world: World, start_value: object) -> None:
-        if footprint_collides(world, world.start_pose, BURGER):
-            raise self.fail("start", "puts the robot's footprint inside an obstacle", start_value)
+        problem = world.placement_problem(world.start_pose, BURGER)
+        if problem is None:
+            return
+        if start_value is None:
+            raise WorldFileError(
+                f"{self.path}: start: missing, so the robot starts at (0, 0) facing +x, which {problem}; "
+                "add start = { x = ..., y = ..., heading_deg = ... }"
+            )
+        raise self.fail("start", problem, start_value)
 
 
 def unknown_world_key(path: Path, key: str, allowed: set[str]) -> WorldFileError:

@@ -34,7 +34,7 @@ from ..kinematics import integrate_pose, integrate_poses, unicycle_to_wheels
 from ..readings import Imu, Odometry
 from ..readings import Scan
 from ..spec import BURGER, LAB_LIMITS, LDS01, LidarSpec, Limits, RobotSpec
-from ..footprint import clearance_m, footprint_clearance_m, footprint_collides, footprints_touch
+from ..footprint import clearance_m, footprint_clearance_m, footprints_touch
 from .noise import SimNoise
 from .raycast import cast_rays
 from ..world import World, load_world
@@ -192,8 +192,9 @@ class SimRobot(Robot):
             start = self.world.pose_of(start)
         pose = pose_array("start", start)
         pose[2] = wrap_angle(pose[2])
-        if footprint_collides(self.world, pose, self.spec):
-            raise ConfigError(f"start {pose.tolist()} puts the robot's footprint inside an obstacle of world {self.world.name!r}")
+        problem = self.world.placement_problem(pose, self.spec)
+        if problem is not None:
+            raise ConfigError(f"start {pose.tolist()} {problem} of world {self.world.name!r}")
         return pose
 
     def _place(self, pose: np.ndarray) -> None:
