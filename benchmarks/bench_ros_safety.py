@@ -4,11 +4,21 @@
 
 Each line: the median of N trials in wall time, the target it should meet, and the ratio.
 Everything runs on 127.0.0.1, so network latency is near zero: on Wi-Fi add its round trip.
+
+The signal rows run a client process in a drive loop (humble profile: the robot keeps its
+last command for ever) and send it SIGTERM or SIGHUP; they time the signal to the robot's
+stop, seen on the robot's side. Their peer is the same client with the signal handlers
+left out, as before they existed: how far the robot then drives in the next 3 s.
 """
 
 from __future__ import annotations
 
+import os
+import signal
 import statistics
+import subprocess
+import sys
+import textwrap
 import time
 import warnings
 
@@ -25,6 +35,42 @@ def until(condition, timeout_s=5.0):
             raise TimeoutError("condition not met")
         time.sleep(0.001)
     return time.monotonic()
+
+
+DRIVE_LOOP = textwrap.dedent(
+    """
+    import sys, turtlelab
+    if sys.argv[2] == "without handlers":
+        import turtlelab.robot.exit_stops as exit_stops
+        exit_stops.watch = lambda robot: None
+    robot = turtlelab.connect("ros", port=int(sys.argv[1]))
+    print("CONNECTED", flush=True)
+    while True:
+        robot.drive(0.1, 0.0)
+        robot.sleep(0.1)
+    """
+)
+
+
+def signalled_client(signum: int, handlers: bool) -> tuple[float, float]:
+    """(signal -> robot stopped [s] or inf, metres driven in the 3 s after the signal)."""
+    with VirtualTurtleBot(world="empty", profile="humble", port=0, seed=1) as bot:
+        mode = "with handlers" if handlers else "without handlers"
+        with subprocess.Popen([sys.executable, "-c", DRIVE_LOOP, str(bot.port), mode], stdout=subprocess.PIPE, text=True) as client:
+            assert client.stdout.readline().strip() == "CONNECTED"
+            until(lambda: bot.command() == (0.1, 0.0))
+            time.sleep(0.3)
+            before = bot.true_pose()
+            t_signal = time.monotonic()
+            os.kill(client.pid, signum)
+            try:
+                stopped = until(lambda: bot.command() == (0.0, 0.0), timeout_s=3.0) - t_signal
+            except TimeoutError:
+                stopped = float("inf")
+            client.wait(timeout=10)
+            time.sleep(max(0.0, t_signal + 3.0 - time.monotonic()))
+            driven = float(((bot.true_pose()[:2] - before[:2]) ** 2).sum() ** 0.5)
+        return stopped, driven
 
 
 def main() -> None:
@@ -59,12 +105,26 @@ def main() -> None:
             turtlelab.connect("ros", port=9, connect_timeout_s=1.0)
         except ConnectionError:
             rows["failed connect -> error (timeout 1 s)"].append(time.monotonic() - t0)
-    targets = {"connect (to first sensors)": 5.0, "stop() -> robot stopped": 0.1, "deadman: last drive() -> robot stopped": 0.6,
+    signals = {"SIGTERM": signal.SIGTERM, "SIGHUP": signal.SIGHUP}
+    driven = {}
+    for name, signum in signals.items():
+        rows[f"{name} -> robot stopped"] = []
+        for _ in range(TRIALS):
+            stopped, metres = signalled_client(signum, handlers=True)
+            rows[f"{name} -> robot stopped"].append(stopped)
+            driven.setdefault(f"{name} with handlers", []).append(metres)
+        stopped, metres = signalled_client(signum, handlers=False)
+        driven[f"{name} without handlers (as before)"] = [metres]
+    targets = {"SIGTERM -> robot stopped": 0.25, "SIGHUP -> robot stopped": 0.25,
+               "connect (to first sensors)": 5.0, "stop() -> robot stopped": 0.1, "deadman: last drive() -> robot stopped": 0.6,
                "keep-alive: largest gap between re-sends": 0.2, "failed connect -> error (timeout 1 s)": 1.5}
     print(f"{'what':45s} {'median [s]':>11s} {'target [s]':>11s} {'ratio':>7s}")
     for name, values in rows.items():
         median = statistics.median(values)
         print(f"{name:45s} {median:11.3f} {targets[name]:11.3f} {median / targets[name]:7.2f}")
+    print(f"\n{'a client in a drive loop, then the signal':45s} {'driven in the next 3 s [m]':>27s}")
+    for name, values in driven.items():
+        print(f"{name:45s} {statistics.median(values):27.3f}")
 
 
 if __name__ == "__main__":

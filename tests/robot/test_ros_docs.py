@@ -29,3 +29,13 @@ def test_documented_environment_variables_and_defaults_match_the_code():
     assert defaults["connect_timeout_s"] == 5.0 and "`connect_timeout_s` (5 s)" in PROSE
     for profile in PROFILES:
         assert profile in DOC
+
+
+def test_the_stop_signals_and_what_cannot_be_caught_are_documented():
+    from turtlelab.robot import exit_stops
+    from turtlelab.spec import SPEC_MAX_ANGULAR_RADPS, SPEC_MAX_LINEAR_MPS
+
+    for signum in exit_stops.STOP_SIGNALS:
+        assert signum.name in PROSE
+    assert "**SIGKILL** (`kill -9`" in PROSE and "lose power" in PROSE and "watchdog of section 5 covers all of these" in PROSE
+    assert f"Limits above the Burger's spec ({SPEC_MAX_LINEAR_MPS:g} m/s, {SPEC_MAX_ANGULAR_RADPS:g} rad/s) need `beyond_spec=True`" in PROSE

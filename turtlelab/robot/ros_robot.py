@@ -15,10 +15,12 @@ What the layer does, each in one place below:
   for us); ``drive()`` raises until the link is back; after a reconnect zero goes out first
   and nothing queued before it is ever sent (see :mod:`turtlelab.robot.link`).
 * **exit paths** - ``stop()``, leaving ``with`` (normally, by an exception or Ctrl-C),
-  ``close()``, and interpreter exit (atexit) all send zero.
+  ``close()``, interpreter exit (atexit), SIGTERM and SIGHUP (:mod:`turtlelab.robot.exit_stops`,
+  which then chains to the handler found before) all send zero.
 
-What it cannot do: stop a robot whose laptop lost power or Wi-Fi for good - a ROS 2
-TurtleBot3 keeps its last command. Run the robot-side watchdog of docs/real_robot.md.
+What it cannot do: stop a robot whose process got SIGKILL, or whose laptop lost power or
+Wi-Fi for good - a ROS 2 TurtleBot3 keeps its last command. Run the robot-side watchdog of
+docs/real_robot.md.
 
 Clock: ``time()`` is wall time since connect [s] on this computer (``time.monotonic``);
 readings are stamped with their arrival in that clock, since the robot's clock need not
@@ -43,6 +45,7 @@ from ..frames import compose, inverse, wrap_angle
 from ..readings import Imu, Odometry
 from ..readings import Scan
 from ..spec import BURGER, LAB_LIMITS, Limits
+from . import exit_stops
 from .link import RobotConnectionError
 from .messages import MessageError, cmd_vel_message, imu_from_message, odometry_from_message, scan_from_message
 from .profiles import Profile, profile_from_types
@@ -127,6 +130,7 @@ class RosRobot(Robot):
         self._keeper.start()
         self._atexit = lambda ref=weakref.ref(self): _stop_at_exit(ref)
         atexit.register(self._atexit)
+        exit_stops.watch(self)  # SIGTERM and SIGHUP stop it too
 
     # ----- the contract ------------------------------------------------------------------------
     @property
@@ -181,6 +185,7 @@ class RosRobot(Robot):
         self._ready = False  # our own close is no lost connection
         self._stop_keeper.set()
         atexit.unregister(self._atexit)
+        exit_stops.unwatch(self)
         if self._keeper.is_alive() and self._keeper is not threading.current_thread():
             self._keeper.join(timeout=1.0)
         self._link.close()
