@@ -2,7 +2,7 @@
 
 import pytest
 
-from turtlelab import ContractError, check_robot
+from turtlelab import ContractError, check_robot, check_seed_determinism
 from turtlelab.sim import SimRobot
 
 
@@ -46,3 +46,62 @@ def test_check_robot_catches_broken_backends(broken, message):
 def test_check_robot_rejects_non_robots():
     with pytest.raises(ContractError, match="must subclass turtlelab.Robot"):
         check_robot(object())
+
+
+class SharedRandom(SimRobot):
+    """A backend that draws its scan noise from one generator shared by every robot (the global-RNG mistake)."""
+
+    import numpy as _np
+
+    _shared = _np.random.default_rng(0)
+
+    def scan(self):
+        scan = super().scan()
+        return type(scan)(**{**scan.__dict__, "ranges_m": scan.ranges_m + self._shared.normal(0.0, 1e-3, scan.ranges_m.shape)})
+
+
+class LeakyEvents(SimRobot):
+    def pop_events(self):  # never empties its queue
+        return [*self._events]
+
+
+class BadTruth(SimRobot):
+    def true_pose(self):
+        return super().true_pose()[:2]
+
+
+class DrivesWhenClosed(SimRobot):
+    def _check_open(self):
+        pass
+
+
+@pytest.mark.parametrize(
+    "broken, message",
+    [
+        (BadTruth, r"true_pose\(\) must be None or a \(3,\) array"),
+        (DrivesWhenClosed, r"drive\(\) after close\(\) must raise RobotClosedError"),
+    ],
+)
+def test_check_robot_catches_gymnasium_style_breaches(broken, message):
+    with pytest.raises(ContractError, match=message):
+        check_robot(broken("empty", seed=0), close_test=True)
+
+
+def test_check_robot_catches_an_event_queue_that_never_empties():
+    robot = LeakyEvents("empty", seed=0)
+    robot._record_event("collision")
+    with pytest.raises(ContractError, match=r"pop_events\(\) must empty the queue"):
+        check_robot(robot)
+
+
+def test_the_simulator_is_deterministic_under_a_seed():
+    check_seed_determinism(lambda seed: SimRobot("square", seed=seed), seed=3)
+
+
+def test_check_seed_determinism_catches_a_shared_generator():
+    with pytest.raises(ContractError, match=r"disagree on the scan after 1 steps"):
+        check_seed_determinism(lambda seed: SharedRandom("square", seed=seed))
+
+
+def test_a_closed_simulator_refuses_commands():
+    check_robot(SimRobot("empty", seed=0), close_test=True)

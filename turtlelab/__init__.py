@@ -16,7 +16,7 @@ from __future__ import annotations
 import importlib
 
 from .backends import connect
-from .contract import ContractError, Event, Robot, RobotClosedError, check_robot
+from .contract import ContractError, Event, Robot, RobotClosedError, check_robot, check_seed_determinism
 from .control import Gains, MoveToCommand, move_to, move_to_controller
 from .data import data_dir, data_path
 from .errors import (
@@ -57,6 +57,7 @@ __all__ = [
     "connect",
     "Robot",
     "check_robot",
+    "check_seed_determinism",
     "Event",
     # readings
     "Odometry",

@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import abc
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -49,11 +50,10 @@ import numpy as np
 
 from ._validate import finite_float, instance_of, positive_float
 from .errors import ConfigError, TurtlelabError
-from .readings import Imu, Odometry
-from .readings import Scan
+from .readings import Imu, Odometry, Scan
 from .spec import LAB_LIMITS, Limits
 
-__all__ = ["Robot", "Event", "RobotClosedError", "ContractError", "check_robot"]
+__all__ = ["Robot", "Event", "RobotClosedError", "ContractError", "check_robot", "check_seed_determinism"]
 
 
 class RobotClosedError(TurtlelabError, RuntimeError):
@@ -217,12 +217,43 @@ def _check_imu(imu: object) -> None:
     _require(math.isfinite(imu.yaw_rad) and math.isfinite(imu.yaw_rate_radps), f"imu() must be finite, got {imu}")
 
 
-def check_robot(robot: Robot, *, dt_s: float = 0.1, drive_test: bool = True) -> None:
+def _check_true_pose(robot: Robot) -> None:
+    pose = robot.true_pose()
+    if pose is None:
+        return
+    _require(isinstance(pose, np.ndarray) and pose.shape == (3,), f"true_pose() must be None or a (3,) array, got {pose!r}")
+    _require(bool(np.all(np.isfinite(pose))), f"true_pose() must be finite, got {pose}")
+    _require(-math.pi < pose[2] <= math.pi, f"true_pose() heading must be wrapped to (-pi, pi], got {pose[2]}")
+
+
+def _check_events(robot: Robot) -> None:
+    events = robot.pop_events()
+    _require(isinstance(events, list), f"pop_events() must return a list, got {type(events).__name__}")
+    for event in events:
+        _require(isinstance(event, Event), f"pop_events() must hold turtlelab.Event items, got {type(event).__name__}")
+    _require(robot.pop_events() == [], "pop_events() must empty the queue: a second call returned events again")
+
+
+def _check_closing(robot: Robot) -> None:
+    robot.close()
+    _require(robot.closed, "close() must leave robot.closed True")
+    robot.close()  # idempotent
+    try:
+        robot.drive(0.05, 0.0)
+    except RobotClosedError:
+        pass
+    else:
+        raise ContractError("drive() after close() must raise RobotClosedError")
+
+
+def check_robot(robot: Robot, *, dt_s: float = 0.1, drive_test: bool = True, close_test: bool = False) -> None:
     """Check that ``robot`` meets the contract; raise ContractError at the first breach.
 
     With ``drive_test`` the check moves the robot: about 1.5 cm forward at 0.05 m/s and a
     command beyond the limits that is stopped at once. On a real robot, give it 0.3 m of
-    free floor ahead. The robot is stopped when the check ends, pass or fail.
+    free floor ahead. The robot is stopped when the check ends, pass or fail. With
+    ``close_test`` it ends by closing the robot and checks that a command then raises.
+    Reproducibility under a seed is :func:`check_seed_determinism`'s part.
     """
     _require(isinstance(robot, Robot), f"a robot must subclass turtlelab.Robot, got {type(robot).__name__}")
     try:
@@ -231,6 +262,8 @@ def check_robot(robot: Robot, *, dt_s: float = 0.1, drive_test: bool = True) -> 
         _check_odometry(robot.odometry())
         _check_scan(robot.scan())
         _check_imu(robot.imu())
+        _check_true_pose(robot)
+        _check_events(robot)
 
         for bad in (0.0, -dt_s, math.nan):
             try:
@@ -245,6 +278,8 @@ def check_robot(robot: Robot, *, dt_s: float = 0.1, drive_test: bool = True) -> 
         robot.stop()
         _require(robot.last_command == (0.0, 0.0), f"stop() must leave last_command (0, 0), got {robot.last_command}")
         if not drive_test:
+            if close_test:
+                _check_closing(robot)
             return
 
         limits = robot.limits
@@ -287,6 +322,40 @@ def check_robot(robot: Robot, *, dt_s: float = 0.1, drive_test: bool = True) -> 
         with robot:
             robot.drive(0.05, 0.0)
         _require(robot.last_command == (0.0, 0.0), "leaving `with robot:` normally must stop the robot")
+        _check_true_pose(robot)
+        _check_events(robot)
+        if close_test:
+            _check_closing(robot)
     finally:
         if not robot.closed:
             robot.stop()
+
+
+def check_seed_determinism(make_robot: Callable[[int], Robot], *, seed: int = 0, steps: int = 20, dt_s: float = 0.1) -> None:
+    """Two robots made with one seed must give identical readings and motion; raise ContractError if not.
+
+    ``make_robot(seed)`` builds a fresh robot (e.g. ``lambda s: turtlelab.connect(world="square", seed=s)``).
+    Both are driven through the same arc, reading odometry, the scan and the IMU at every
+    step, and must agree bit for bit: each robot owns its random generator, so neither may
+    see the other's draws. A simulator's part of the contract; a real robot has no seed.
+    """
+    first, second = make_robot(seed), make_robot(seed)
+    _require(first is not second, "make_robot(seed) must build a new robot on each call")
+    try:
+        for step in range(steps):
+            readings = []
+            for robot in (first, second):
+                robot.drive(0.1, 0.5 if step < steps // 2 else -0.5)
+                robot.sleep(dt_s)
+                odom, scan, imu = robot.odometry(), robot.scan(), robot.imu()
+                truth = robot.true_pose()
+                readings.append((odom.pose, scan.ranges_m, (imu.yaw_rate_radps, imu.yaw_rad), truth))
+            (odom_a, ranges_a, imu_a, truth_a), (odom_b, ranges_b, imu_b, truth_b) = readings
+            when = f"after {step + 1} steps of {dt_s} s with seed {seed}"
+            _require(np.array_equal(odom_a, odom_b), f"two robots with one seed disagree on odometry {when}: {odom_a} vs {odom_b}")
+            _require(np.array_equal(ranges_a, ranges_b, equal_nan=True), f"two robots with one seed disagree on the scan {when}")
+            _require(imu_a == imu_b, f"two robots with one seed disagree on the IMU {when}: {imu_a} vs {imu_b}")
+            _require((truth_a is None) == (truth_b is None) and (truth_a is None or np.array_equal(truth_a, truth_b)), f"two robots with one seed disagree on the true pose {when}")
+    finally:
+        first.close()
+        second.close()

@@ -80,7 +80,7 @@ def test_check_robot_passes_against_the_virtual_robot(serve, connect, profile):
     bot = serve(profile=profile, real_time_factor=1.0)
     robot = connect(bot)
     assert robot.profile.name == profile  # detected through rosapi
-    check_robot(robot)
+    check_robot(robot, close_test=True)  # a command after close() raises
     assert wait_until(lambda: bot.command() == (0.0, 0.0))
 
 
