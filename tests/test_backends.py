@@ -4,7 +4,7 @@ import sys
 import pytest
 
 import turtlelab
-from turtlelab.errors import BackendUnavailableError, ConfigError
+from turtlelab.errors import ConfigError
 from turtlelab.sim import SimRobot
 
 

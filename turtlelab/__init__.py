@@ -20,7 +20,6 @@ from .contract import ContractError, Event, Robot, RobotClosedError, check_robot
 from .control import Gains, MoveToCommand, move_to, move_to_controller
 from .data import data_dir, data_path
 from .errors import (
-    BackendUnavailableError,
     ConfigError,
     MissingExtraError,
     TurtlelabError,
@@ -118,7 +117,6 @@ __all__ = [
     "ConfigError",
     "WorldFileError",
     "MissingExtraError",
-    "BackendUnavailableError",
     "RobotClosedError",
     "ContractError",
     # submodules loaded on first use

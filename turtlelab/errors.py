@@ -15,7 +15,6 @@ __all__ = [
     "ConfigError",
     "WorldFileError",
     "MissingExtraError",
-    "BackendUnavailableError",
     "unknown_name_error",
 ]
 
@@ -40,10 +39,6 @@ class MissingExtraError(TurtlelabError, ImportError):
             f"{purpose} needs the '{module}' package, which is not installed. "
             f'Install it with: pip install "turtlelab[{extra}]"'
         )
-
-
-class BackendUnavailableError(TurtlelabError, RuntimeError):
-    """A backend that exists in the contract but cannot be used here (yet)."""
 
 
 def unknown_name_error(kind: str, name: object, allowed: Iterable[str]) -> ConfigError:
