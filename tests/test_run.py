@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from turtlelab import Trace, move_to, run
+from turtlelab import Limits, Trace, move_to, run
 from turtlelab.errors import ConfigError
 from turtlelab.sim import SimRobot
 
@@ -72,10 +72,25 @@ def test_save_and_load_round_trip(tmp_path):
     np.testing.assert_array_equal(back.sent, trace.sent)
     assert [(e.stamp_s, e.kind, e.detail) for e in back.events] == [(e.stamp_s, e.kind, e.detail) for e in trace.events]
     assert back.world_name == "parking"
+    assert back.limits == trace.limits == robot.limits and back.goal_W is None
+    np.testing.assert_array_equal(back.start_W, trace.start_W)
     from turtlelab.plotting import plot_trace
 
     ax = plot_trace(back, world=robot.world)  # a saved collision is drawn like a live one
     assert "collision" in [line.get_label() for line in ax.lines]
+
+
+def test_a_run_records_its_limits_start_and_goal(tmp_path):
+    robot = SimRobot("square", seed=0, limits=Limits(0.1, 1.0))
+    start_W = robot.true_pose()
+    trace = run(robot, lambda obs: (0.1, 0.0), max_time_s=0.3, goal_W=(1.75, 0.75))
+    assert trace.limits == Limits(0.1, 1.0)
+    np.testing.assert_array_equal(trace.start_W, start_W)
+    trace.save(tmp_path / "run.npz")
+    back = Trace.load(tmp_path / "run.npz")
+    assert back.limits == Limits(0.1, 1.0)
+    np.testing.assert_array_equal(back.goal_W, [1.75, 0.75])
+    np.testing.assert_array_equal(back.start_W, start_W)
 
 
 def test_a_run_does_not_report_collisions_from_before_it():

@@ -24,8 +24,8 @@ def draw_move_to(trace, figure, *, goal_W=None, limits=None):
     fixed margins (its layout engine is switched off): a slider redraws on every change, and
     constrained layout would make each redraw several times slower.
     """
-    goal_W = goal_W if goal_W is not None else getattr(trace, "goal_W", None)
-    limits = limits if limits is not None else getattr(trace, "limits", LAB_LIMITS)
+    goal_W = goal_W if goal_W is not None else trace.goal_W
+    limits = limits if limits is not None else (trace.limits or LAB_LIMITS)
     figure.set_layout_engine("none")
     grid = figure.add_gridspec(2, 2, width_ratios=(1.1, 1.0), left=0.07, right=0.98, bottom=0.11, top=0.93, wspace=0.22, hspace=0.3)
     ax_path = figure.add_subplot(grid[:, 0])
@@ -71,7 +71,7 @@ def draw_move_to(trace, figure, *, goal_W=None, limits=None):
         Returns the artists that changed, for the panel to draw over a cached background,
         or None when the axes' ranges changed too and the whole figure must be drawn.
         """
-        new_limits = getattr(new_trace, "limits", limits)
+        new_limits = new_trace.limits or limits
         t = new_trace.t_s
         path_lines["ground truth"].set_data(*new_trace.truth[:, :2].T)
         path_lines["odometry"].set_data(*new_trace.odometry[:, :2].T)

@@ -12,10 +12,11 @@ events (``obs.note("arrived", goal="A")``).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -23,8 +24,8 @@ import numpy as np
 from ._validate import positive_float
 from .contract import Event, Robot
 from .kinematics import unicycle_to_wheels
-from .readings import Imu, Odometry
-from .readings import Scan
+from .readings import Imu, Odometry, Scan
+from .spec import Limits
 
 __all__ = ["Observation", "KeptScan", "Trace", "run"]
 
@@ -46,11 +47,19 @@ class Trace:
     after clamping, ``wheels_mps`` (n, 2) left/right wheel speeds sent, ``odometry`` (n, 3),
     ``truth`` (n, 3; NaN where unknown), ``estimate`` (n, 3; NaN without an estimator).
     Also ``scans`` (kept scans) and ``events`` (collisions, arrivals, the end of the run).
+
+    What the run was asked, for the plots and checks: ``limits`` (the robot's, as ``run``
+    found them), ``start_W`` (3,) the pose the run started from (ground truth where known,
+    else odometry), ``goal_W`` (2,) the goal when the run had one (None otherwise). All are
+    saved and loaded with the arrays.
     """
 
-    def __init__(self, world=None):
+    def __init__(self, world=None, *, limits: Limits | None = None, start_W=None, goal_W=None):
         self.world = world
         self.world_name = getattr(world, "name", None)
+        self.limits = limits
+        self.start_W = None if start_W is None else np.asarray(start_W, dtype=float)
+        self.goal_W = None if goal_W is None else np.asarray(goal_W, dtype=float)
         self._rows: list[tuple] = []
         self.scans: list[KeptScan] = []
         self.events: list[Event] = []
@@ -92,10 +101,13 @@ class Trace:
         return np.hypot(*(self.odometry[:, :2] - self.truth[:, :2]).T)
 
     def save(self, path: str | Path) -> None:
-        """Save the arrays, the events and the world's name to a .npz file (kept scans are not saved)."""
+        """Save the arrays, the events, the world's name, the limits, start and goal to a .npz file (kept scans are not saved)."""
         meta = {
             "world": self.world_name,
             "events": [{"stamp_s": e.stamp_s, "kind": e.kind, "detail": e.detail} for e in self.events],
+            "limits": None if self.limits is None else dataclasses.asdict(self.limits),
+            "start_W": self.start_W,
+            "goal_W": self.goal_W,
         }
         np.savez_compressed(path, table=self._matrix, meta=np.array(json.dumps(meta, default=_jsonable)))
 
@@ -104,7 +116,8 @@ class Trace:
         """A trace saved by ``save``; ``world_name`` names its world (pass the World to plots)."""
         with np.load(path, allow_pickle=False) as data:
             meta = json.loads(str(data["meta"]))
-            trace = cls()
+            limits = meta.get("limits")
+            trace = cls(limits=None if limits is None else Limits(**limits), start_W=meta.get("start_W"), goal_W=meta.get("goal_W"))
             trace._rows = [tuple(row) for row in data["table"]]
         trace.events = [Event(e["stamp_s"], e["kind"], e["detail"]) for e in meta["events"]]
         trace.world_name = meta["world"]
@@ -177,18 +190,22 @@ def run(
     max_time_s: float = 60.0,
     estimator: Estimator | None = None,
     world=None,
+    goal_W=None,
     stop_on_collision: bool = False,
 ) -> Trace:
     """Run ``controller`` on ``robot`` every ``dt_s`` until it returns None or ``max_time_s`` passes.
 
     The robot is stopped when the run ends, however it ends. ``estimator(obs, sent)``, if
-    given, returns a pose estimate (3,) recorded each step. Ends with an event "done" or
+    given, returns a pose estimate (3,) recorded each step; ``goal_W``, if given, is kept in
+    the trace for its plots (the controller has its own copy). Ends with an event "done" or
     "timeout"; with ``stop_on_collision``, also at the first collision (the run has failed
     then, so a sweep need not push on to its timeout).
     """
     dt_s = positive_float("dt_s", dt_s)
     max_time_s = positive_float("max_time_s", max_time_s)
-    trace = Trace(world if world is not None else getattr(robot, "world", None))
+    truth = robot.true_pose()
+    start_W = truth if truth is not None else robot.odometry().pose
+    trace = Trace(world if world is not None else getattr(robot, "world", None), limits=robot.limits, start_W=start_W, goal_W=goal_W)
     half_track = robot.limits.half_track_m
     with robot:
         robot.pop_events()  # what happened before this run is not this run's

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
 
 from .control import Gains, move_to_controller
 from .run import Trace, run
@@ -63,16 +62,13 @@ def simulate_move_to(
 ) -> Trace:
     """One closed-loop move_to run in the simulator with these gains and limits.
 
-    The keyword names are the sliders of lab 02. The trace also carries ``goal_W`` and
+    The keyword names are the sliders of lab 02. The trace carries ``goal_W`` and
     ``limits`` for the figures.
     """
     gains = Gains(k_x, k_theta)
     limits = Limits(max_linear_mps, max_angular_radps, BURGER.half_track_m)
     robot = _sim_robot(scenario.world, scenario.start, seed, noise, limits)
-    trace = run(robot, move_to_controller(scenario.goal_W, gains, limits), dt_s=scenario.dt_s, max_time_s=scenario.max_time_s)
-    trace.goal_W = np.asarray(scenario.goal_W, dtype=float)
-    trace.limits = limits
-    return trace
+    return run(robot, move_to_controller(scenario.goal_W, gains, limits), dt_s=scenario.dt_s, max_time_s=scenario.max_time_s, goal_W=scenario.goal_W)
 
 
 def simulate_square(
@@ -86,9 +82,7 @@ def simulate_square(
     """The square of lab 03 with stop-and-scan at each corner: (trace, per-corner results)."""
     robot = _sim_robot(scenario.world, None, seed, noise, LAB_LIMITS)
     corners = square_waypoints(scenario.side_m, robot.odometry().pose)
-    trace, results = follow(robot, corners, dt_s=scenario.dt_s, gains=gains, labels=scenario.labels, **follower_options)
-    trace.start_W = robot.world.start_pose
-    return trace, results
+    return follow(robot, corners, dt_s=scenario.dt_s, gains=gains, labels=scenario.labels, **follower_options)
 
 
 def move_to_panel(*, seed: int | None = 0, noise: bool = True, scenario: MoveToScenario = MOVE_TO, figsize=(10.0, 4.2)):
