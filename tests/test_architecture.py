@@ -3,14 +3,10 @@ and every module of the package has a declared place, so a new module cannot sli
 
 import pkgutil
 import sys
+import tomllib
 from pathlib import Path
 
 import turtlelab
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
 
 ROOT = Path(__file__).resolve().parent.parent
 CONTRACTS = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["importlinter"]["contracts"]

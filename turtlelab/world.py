@@ -48,7 +48,7 @@ an error naming the file, the key and the value, and nothing is half-loaded.
 from __future__ import annotations
 
 import math
-import sys
+import tomllib
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -62,11 +62,6 @@ from .footprint import footprint_collides
 from .frames import wrap_angle
 from .shapes import Bay, Box, Circle, Goal, Wall
 from .spec import BURGER
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
 
 __all__ = ["World", "load_world", "world_names", "sim_world"]
 
