@@ -16,11 +16,10 @@ from __future__ import annotations
 import importlib
 
 from .backends import connect
-from .contract import ContractError, Event, Robot, RobotClosedError, check_robot
+from .contract import ContractError, Event, Robot, RobotClosedError, check_robot, check_seed_determinism
 from .control import Gains, MoveToCommand, move_to, move_to_controller
 from .data import data_dir, data_path
 from .errors import (
-    BackendUnavailableError,
     ConfigError,
     MissingExtraError,
     TurtlelabError,
@@ -57,6 +56,7 @@ __all__ = [
     "connect",
     "Robot",
     "check_robot",
+    "check_seed_determinism",
     "Event",
     # readings
     "Odometry",
@@ -117,7 +117,6 @@ __all__ = [
     "ConfigError",
     "WorldFileError",
     "MissingExtraError",
-    "BackendUnavailableError",
     "RobotClosedError",
     "ContractError",
     # submodules loaded on first use

@@ -55,7 +55,7 @@ from __future__ import annotations
 import math
 import os
 import reprlib
-import sys
+import tomllib
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -66,15 +66,9 @@ from .contract import ContractError, Robot
 from .data import data_path, list_data
 from .errors import ConfigError, WorldFileError, unknown_name_error
 from .footprint import footprint_collides
-from .frames import world_to_robot
-from .frames import wrap_angle
+from .frames import world_to_robot, wrap_angle
 from .shapes import Bay, Box, Circle, Goal, Wall
 from .spec import BURGER
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
 
 __all__ = ["World", "load_world", "world_names", "sim_world", "MAX_EXTENT_M"]
 
