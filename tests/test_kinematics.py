@@ -15,6 +15,7 @@ from turtlelab.kinematics import (
     wheel_speeds_to_linear,
     wheels_to_unicycle,
 )
+from turtlelab.localisation import numerical_jacobian
 from turtlelab.spec import BURGER
 
 speeds = st.floats(-0.3, 0.3, allow_nan=False)
@@ -74,27 +75,14 @@ def test_integrate_poses_equals_repeated_arcs(v, w, dt):
         np.testing.assert_allclose(batch[k], p, atol=1e-12)
 
 
-def numerical_jacobian(f, x, eps=1e-6):
-    x = np.asarray(x, dtype=float)
-    columns = []
-    for i in range(x.size):
-        step = np.zeros_like(x)
-        step[i] = eps
-        plus, minus = f(x + step), f(x - step)
-        diff = plus - minus
-        diff[2:] = (diff[2:] + np.pi) % (2 * np.pi) - np.pi  # heading difference, wrapped
-        columns.append(diff / (2 * eps))
-    return np.column_stack(columns)
-
-
 @pytest.mark.parametrize("v, w", [(0.1, 0.0), (0.15, 1.2), (-0.1, -2.0), (0.0, 1.0), (0.2, 1e-8)])
 @pytest.mark.parametrize("theta", [0.0, 1.0, -2.5, math.pi])
 def test_jacobians_match_numerical_differentiation(v, w, theta):
     pose, dt = np.array([0.5, -0.3, theta]), 0.1
     F = motion_jacobian_state(pose, v, w, dt)
     V = motion_jacobian_control(pose, v, w, dt)
-    F_num = numerical_jacobian(lambda x: integrate_pose(x, v, w, dt), pose)
-    V_num = numerical_jacobian(lambda u: integrate_pose(pose, u[0], u[1], dt), [v, w])
+    F_num = numerical_jacobian(lambda x: integrate_pose(x, v, w, dt), pose, angle_rows=(2,))
+    V_num = numerical_jacobian(lambda u: integrate_pose(pose, u[0], u[1], dt), [v, w], angle_rows=(2,))
     np.testing.assert_allclose(F, F_num, atol=1e-7)
     np.testing.assert_allclose(V, V_num, atol=1e-7)
 

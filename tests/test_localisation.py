@@ -27,6 +27,7 @@ from turtlelab.localisation import (
     motion_jacobians,
     motion_model,
     nees,
+    numerical_jacobian,
     share_inside,
     yaw_jacobian,
     yaw_measurement,
@@ -36,20 +37,6 @@ from turtlelab.sim.raycast import cast_rays
 from turtlelab.spec import LDS01
 
 RNG_SEED = 20240504
-
-
-def numerical_jacobian(f, x, eps=1e-6, angle_rows=()):
-    """Central differences of f at x, with the listed output rows wrapped as angles."""
-    x = np.asarray(x, dtype=float)
-    columns = []
-    for i in range(x.size):
-        dx = np.zeros_like(x)
-        dx[i] = eps
-        diff = np.asarray(f(x + dx), dtype=float) - np.asarray(f(x - dx), dtype=float)
-        for row in angle_rows:
-            diff[row] = wrap_angle(diff[row])
-        columns.append(diff / (2 * eps))
-    return np.column_stack(columns)
 
 
 def random_cases(n, seed=RNG_SEED):

@@ -16,7 +16,7 @@ from ._validate import finite_float, instance_of, nonnegative_float, positive_fl
 from .errors import ConfigError, unknown_name_error
 from .readings import Scan
 
-__all__ = ["ClosestPoint", "closest_point", "SearchBox", "Offset", "scan_offset", "OFFSET_RULES"]
+__all__ = ["ClosestPoint", "closest_point", "SearchBox", "Offset", "offset_for", "scan_offset", "OFFSET_RULES"]
 
 
 # ----- the report's obstacle offsets (its sections 3.3 and 4.2.1) ------------------------------
@@ -126,6 +126,23 @@ def scan_offset(
 ) -> Offset:
     """The report's offset function: steer away from the side of the closest obstacle.
 
+    The closest point of the field of view ``fov_rad`` (``closest_point``), judged by
+    ``offset_for``; the rules are written there.
+    """
+    return offset_for(closest_point(scan, fov_rad), box, parking_mode=parking_mode, rule=rule, driving_m=driving_m, parking_m=parking_m)
+
+
+def offset_for(
+    closest: ClosestPoint | None,
+    box: SearchBox = SearchBox(),
+    *,
+    parking_mode: bool = False,
+    rule: str = "constant",
+    driving_m: float = 0.15,
+    parking_m: float = 0.08,
+) -> Offset:
+    """The offset for a closest point already found (``closest_point``'s answer, or None: nothing seen).
+
     The closest point c = (c_x, c_y) of the field of view (robot frame) is tested against
     the search box. Outside it, the offset is 0. Inside, the robot shifts away from it:
     an obstacle on the right (c_y < 0) gives a shift to the left (+), and vice versa.
@@ -143,7 +160,6 @@ def scan_offset(
     instance_of("box", box, SearchBox, "turtlelab.SearchBox")
     driving_m = nonnegative_float("driving_m", driving_m)
     parking_m = nonnegative_float("parking_m", parking_m)
-    closest = closest_point(scan, fov_rad)
     if closest is None or not bool(box.contains(closest.point)):
         return Offset(0.0, closest, False, None)
     c_y = float(closest.point[1])

@@ -23,6 +23,7 @@ from .models import (
     landmark_measurement,
     motion_jacobians,
     motion_model,
+    numerical_jacobian,
     residual_angle,
     residual_range_bearing,
     yaw_jacobian,
@@ -51,6 +52,7 @@ __all__ = [
     "yaw_jacobian",
     "residual_range_bearing",
     "residual_angle",
+    "numerical_jacobian",
     # consistency
     "nees",
     "chi2_quantile",

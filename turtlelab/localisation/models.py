@@ -20,6 +20,9 @@ sits at s_R = [o_x, o_y] in the robot frame):
 
 IMU yaw (the IMU's attitude in its own frame, which differs from the world by a constant
 offset fixed when the filter starts):  h(x) = theta - yaw_offset.
+
+A Jacobian written by hand is checked against ``numerical_jacobian``, central differences
+column by column:  df/dx_i ~ (f(x + eps e_i) - f(x - eps e_i)) / (2 eps).
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ __all__ = [
     "yaw_jacobian",
     "residual_range_bearing",
     "residual_angle",
+    "numerical_jacobian",
 ]
 
 
@@ -128,3 +132,21 @@ def residual_range_bearing(z, z_predicted) -> np.ndarray:
 def residual_angle(z, z_predicted) -> np.ndarray:
     """y = z - h(x) for angles, wrapped to (-pi, pi]."""
     return np.atleast_1d(wrap_angle(np.asarray(z, dtype=float) - np.asarray(z_predicted, dtype=float)))
+
+
+def numerical_jacobian(f, x, eps: float = 1e-6, angle_rows=()) -> np.ndarray:
+    """df/dx (m, n) of ``f`` at ``x`` (n,) by central differences; the outputs in ``angle_rows`` are angles.
+
+    Column i is  (f(x + eps e_i) - f(x - eps e_i)) / (2 eps), with the difference of each
+    angle row wrapped to (-pi, pi]: a heading that steps across +-pi changes by 2 eps, not 2 pi.
+    """
+    x = np.asarray(x, dtype=float)
+    columns = []
+    for i in range(x.size):
+        step = np.zeros_like(x)
+        step[i] = eps
+        diff = np.asarray(f(x + step), dtype=float) - np.asarray(f(x - step), dtype=float)
+        for row in angle_rows:
+            diff[row] = wrap_angle(diff[row])
+        columns.append(diff / (2.0 * eps))
+    return np.column_stack(columns)
