@@ -15,6 +15,7 @@ Modules: ``models`` (motion and measurement models with their Jacobians), ``land
 from __future__ import annotations
 
 from .consistency import chi2_bounds, chi2_quantile, nees, share_inside
+from .course import CourseErrors, square_course
 from .ekf import MOTION_SOURCES, Ekf, EkfHistory, EkfNoise
 from .landmarks import Detections, LandmarkMap, Match, associate, detect_landmarks
 from .models import (
@@ -53,6 +54,9 @@ __all__ = [
     "residual_range_bearing",
     "residual_angle",
     "numerical_jacobian",
+    # lab 04's experiment
+    "square_course",
+    "CourseErrors",
     # consistency
     "nees",
     "chi2_quantile",
