@@ -128,7 +128,7 @@ class Exercise:
             except NotImplementedError:
                 return self._not_done("your function still raises NotImplementedError")
             except Exception as error:  # noqa: BLE001 - a student's bug, reported in words
-                return self._report(case, expected, error=error)
+                return self._report(case, expected, error=error, mistake=self._explain_error(case, error))
             answers.append(got)
             if first_wrong is None and not self.compare(expected, got):
                 first_wrong = (case, expected, got)
@@ -164,6 +164,17 @@ class Exercise:
                 best, best_agreement = mistake, agreement
         return best
 
+    def _explain_error(self, case: Case, error: Exception) -> Mistake | None:
+        """The first listed mistake that raises the same kind of error on ``case`` (a 0/0 when driving straight, say)."""
+        for mistake in self.mistakes:
+            try:
+                mistake.answer(*case.args, **case.kwargs)
+            except type(error):
+                return mistake
+            except Exception:  # noqa: BLE001 - another kind of error explains nothing here
+                continue
+        return None
+
     # ----- the words --------------------------------------------------------------------------
     def _not_done(self, why: str) -> Report:
         text = f"{FAIL_MARK} Exercise {self.exercise_id} ({self.title}): not done yet: {why}. Write it in the cell above, then run this cell again."
@@ -177,7 +188,7 @@ class Exercise:
         ]
         if error is not None:
             lines.append(f"  got:      {type(error).__name__}: {error}")
-            hint = "your function raised an error on this input; call it on the input above to see where."
+            hint = mistake.hint if mistake else "your function raised an error on this input; call it on the input above to see where."
         else:
             lines.append(f"  got:      {_show(got)}")
             hint = mistake.hint if mistake else self.default_hint

@@ -75,11 +75,10 @@ def _F_wrong_sign(pose, d_m, dtheta_rad):
 
 
 def _F_divides_by_dtheta(pose, d_m, dtheta_rad):
-    theta = pose[2]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        # x' = x + d/dtheta (sin(theta + dtheta) - sin theta): 0/0 when driving straight
-        scale = np.float64(d_m) / np.float64(dtheta_rad)
-        return _F(scale * (np.cos(theta + dtheta_rad) - np.cos(theta)), scale * (np.sin(theta + dtheta_rad) - np.sin(theta)))
+    theta = float(pose[2])
+    # x' = x + d/dtheta (sin(theta + dtheta) - sin theta): a ZeroDivisionError when driving straight
+    scale = float(d_m) / float(dtheta_rad)
+    return _F(scale * (np.cos(theta + dtheta_rad) - np.cos(theta)), scale * (np.sin(theta + dtheta_rad) - np.sin(theta)))
 
 
 MOTION_JACOBIAN = Exercise(
@@ -88,7 +87,7 @@ MOTION_JACOBIAN = Exercise(
     reference=_motion_jacobian,
     cases=[
         Case((_pose(0.8, 0.6, 2.9), 0.016, 0.25), "one 0.1 s step at 0.16 m/s, 2.5 rad/s"),
-        Case((_pose(0.0, 0.0, 0.0), 0.05, np.float64(0.0)), "dtheta = 0: a straight step"),
+        Case((_pose(0.0, 0.0, 0.0), 0.05, 0.0), "dtheta = 0: a straight step"),
         Case((_pose(1.0, -0.5, np.pi / 2), 0.03, 0.0), "straight, facing +y"),
         Case((_pose(0.0, 0.0, 0.7), 0.08, 1.2), "a sharp turn, where the sinc matters"),
         Case((_pose(0.3, 0.2, 3.1), 0.03, 0.4), "turning across theta = +pi"),

@@ -15,7 +15,7 @@ Modules: ``models`` (motion and measurement models with their Jacobians), ``land
 from __future__ import annotations
 
 from .consistency import chi2_bounds, chi2_quantile, nees, share_inside
-from .course import CourseErrors, square_course
+from .course import CourseErrors, StartScans, look_around, square_course
 from .ekf import MOTION_SOURCES, Ekf, EkfHistory, EkfNoise
 from .landmarks import Detections, LandmarkMap, Match, associate, detect_landmarks
 from .models import (
@@ -55,6 +55,8 @@ __all__ = [
     "residual_angle",
     "numerical_jacobian",
     # lab 04's experiment
+    "look_around",
+    "StartScans",
     "square_course",
     "CourseErrors",
     # consistency
