@@ -211,9 +211,11 @@ def _show(value: Any) -> str:
     if isinstance(value, float) or isinstance(value, np.floating):
         return _number(float(value))
     if isinstance(value, np.ndarray):
-        if value.size > 8:
+        if value.ndim == 2 and value.size <= 9:  # a small matrix (a rotation, a Jacobian, a 3 x 3 covariance), row by row on one line
+            return "[" + ", ".join(_show(row) for row in value) + "]"
+        if value.size > 8 or value.ndim > 2:
             return f"array of shape {value.shape}"
-        return "[" + ", ".join(_number(float(v)) for v in value.ravel()) + "]" if value.ndim <= 1 else np.array2string(value, precision=4, suppress_small=True)
+        return "[" + ", ".join(_number(float(v)) for v in value.ravel()) + "]"
     if isinstance(value, tuple) and hasattr(value, "_fields"):  # a named tuple
         return f"{type(value).__name__}(" + ", ".join(f"{k}={_show(v)}" for k, v in zip(value._fields, value)) + ")"
     if isinstance(value, (tuple, list)) and len(value) <= 8:
@@ -226,4 +228,6 @@ def _show(value: Any) -> str:
 def _number(x: float) -> str:
     if math.isnan(x) or math.isinf(x):
         return str(x)
+    if abs(x) < 1e-12:  # rounding noise (cos(pi/2) = 6e-17) reads as 0
+        return "0"
     return f"{x:.4g}" if abs(x) >= 1e-4 or x == 0.0 else f"{x:.2e}"
