@@ -128,7 +128,7 @@ class Exercise:
             except NotImplementedError:
                 return self._not_done("your function still raises NotImplementedError")
             except Exception as error:  # noqa: BLE001 - a student's bug, reported in words
-                return self._report(case, expected, error=error)
+                return self._report(case, expected, error=error, mistake=self._explain_error(case, error))
             answers.append(got)
             if first_wrong is None and not self.compare(expected, got):
                 first_wrong = (case, expected, got)
@@ -153,7 +153,7 @@ class Exercise:
         those, the one that agrees with the student on the most cases wins (the first listed
         on a tie), so two mistakes that differ somewhere each get their own hint.
         """
-        index = self.cases.index(failing)
+        index = next(i for i, case in enumerate(self.cases) if case is failing)  # by identity: a case's args may be arrays
         best, best_agreement = None, -1
         for mistake in self.mistakes:
             outputs = [_call_quietly(mistake.answer, case) for case in self.cases]
@@ -163,6 +163,17 @@ class Exercise:
             if agreement > best_agreement:
                 best, best_agreement = mistake, agreement
         return best
+
+    def _explain_error(self, case: Case, error: Exception) -> Mistake | None:
+        """The first listed mistake that raises the same kind of error on ``case`` (a 0/0 when driving straight, say)."""
+        for mistake in self.mistakes:
+            try:
+                mistake.answer(*case.args, **case.kwargs)
+            except type(error):
+                return mistake
+            except Exception:  # noqa: BLE001 - another kind of error explains nothing here
+                continue
+        return None
 
     # ----- the words --------------------------------------------------------------------------
     def _not_done(self, why: str) -> Report:
@@ -177,7 +188,7 @@ class Exercise:
         ]
         if error is not None:
             lines.append(f"  got:      {type(error).__name__}: {error}")
-            hint = "your function raised an error on this input; call it on the input above to see where."
+            hint = mistake.hint if mistake else "your function raised an error on this input; call it on the input above to see where."
         else:
             lines.append(f"  got:      {_show(got)}")
             hint = mistake.hint if mistake else self.default_hint
@@ -200,9 +211,11 @@ def _show(value: Any) -> str:
     if isinstance(value, float) or isinstance(value, np.floating):
         return _number(float(value))
     if isinstance(value, np.ndarray):
-        if value.size > 8:
+        if value.ndim == 2 and value.size <= 9:  # a small matrix (a rotation, a Jacobian, a 3 x 3 covariance), row by row on one line
+            return "[" + ", ".join(_show(row) for row in value) + "]"
+        if value.size > 8 or value.ndim > 2:
             return f"array of shape {value.shape}"
-        return "[" + ", ".join(_number(float(v)) for v in value.ravel()) + "]" if value.ndim <= 1 else np.array2string(value, precision=4, suppress_small=True)
+        return "[" + ", ".join(_number(float(v)) for v in value.ravel()) + "]"
     if isinstance(value, tuple) and hasattr(value, "_fields"):  # a named tuple
         return f"{type(value).__name__}(" + ", ".join(f"{k}={_show(v)}" for k, v in zip(value._fields, value)) + ")"
     if isinstance(value, (tuple, list)) and len(value) <= 8:
@@ -215,4 +228,6 @@ def _show(value: Any) -> str:
 def _number(x: float) -> str:
     if math.isnan(x) or math.isinf(x):
         return str(x)
+    if abs(x) < 1e-12:  # rounding noise (cos(pi/2) = 6e-17) reads as 0
+        return "0"
     return f"{x:.4g}" if abs(x) >= 1e-4 or x == 0.0 else f"{x:.2e}"

@@ -15,6 +15,7 @@ Modules: ``models`` (motion and measurement models with their Jacobians), ``land
 from __future__ import annotations
 
 from .consistency import chi2_bounds, chi2_quantile, nees, share_inside
+from .course import CourseErrors, StartScans, look_around, square_course
 from .ekf import MOTION_SOURCES, Ekf, EkfHistory, EkfNoise
 from .landmarks import Detections, LandmarkMap, Match, associate, detect_landmarks
 from .models import (
@@ -23,6 +24,7 @@ from .models import (
     landmark_measurement,
     motion_jacobians,
     motion_model,
+    numerical_jacobian,
     residual_angle,
     residual_range_bearing,
     yaw_jacobian,
@@ -51,6 +53,12 @@ __all__ = [
     "yaw_jacobian",
     "residual_range_bearing",
     "residual_angle",
+    "numerical_jacobian",
+    # lab 04's experiment
+    "look_around",
+    "StartScans",
+    "square_course",
+    "CourseErrors",
     # consistency
     "nees",
     "chi2_quantile",
