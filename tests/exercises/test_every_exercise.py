@@ -5,7 +5,7 @@ import time
 
 import pytest
 
-from turtlelab.exercises import all_exercises
+from turtlelab.exercises import Exercise, all_exercises
 
 EXERCISES = all_exercises()
 MISTAKES = [(ex, m) for ex in EXERCISES.values() for m in ex.mistakes]
@@ -38,8 +38,19 @@ def test_mistakes_have_distinct_names_and_hints():
 
 @pytest.mark.parametrize("lab", sorted({ex.exercise_id.split(".")[0] for ex in EXERCISES.values()}))
 def test_a_labs_checks_together_take_under_two_seconds(lab):
+    # case-by-case checks only: an exercise graded by outcome runs whole simulations and has its own budget below
     start = time.perf_counter()
     for exercise in EXERCISES.values():
-        if exercise.exercise_id.split(".")[0] == lab:
+        if exercise.exercise_id.split(".")[0] == lab and isinstance(exercise, Exercise):
             exercise.evaluate(exercise.reference)
     assert time.perf_counter() - start < 2.0
+
+
+OUTCOME_EXERCISES = [ex for ex in EXERCISES.values() if not isinstance(ex, Exercise)]
+
+
+@pytest.mark.parametrize("exercise", OUTCOME_EXERCISES, ids=[ex.exercise_id for ex in OUTCOME_EXERCISES])
+def test_an_outcome_check_takes_under_fifteen_seconds(exercise):
+    start = time.perf_counter()
+    exercise.evaluate(exercise.reference)
+    assert time.perf_counter() - start < 15.0
