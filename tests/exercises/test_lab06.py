@@ -51,6 +51,16 @@ def test_6_2_counts_the_runs_and_tells_each_failure_in_words():
     assert "whole footprint must be in" in text and raised.value.report.mistake == "axle-in-bay"
 
 
+def test_6_2_a_step_that_keeps_the_heading_but_not_the_centre_line_fails_on_the_side_walls():
+    def heading_only(pose_BR):
+        remaining = -pose_BR[0]
+        return None if remaining < 0.005 else (min(max(1.5 * remaining, 0.04), 0.15), -3.0 * pose_BR[2])
+
+    report = exercise("6.2").evaluate(heading_only)
+    assert not report.passed and report.mistake == "straight-in", report.text
+    assert "collision with the bay's" in report.text and "come back to the bay's centre line" in report.text
+
+
 def test_6_2_a_step_that_raises_or_answers_nonsense_is_told_so():
     report = exercise("6.2").evaluate(lambda pose_BR: pose_BR[3])
     assert not report.passed and report.done

@@ -196,7 +196,7 @@ EXERCISE_6_2 = OutcomeExercise(
         ),
         OutcomeMistake(
             "straight-in",
-            "the robot drives straight on and scrapes a side wall: steer on the sideways offset y_B and the heading theta_B, e.g. w = k_theta (theta_ref - theta_B) with theta_ref = -atan(k_y y_B).",
+            "the robot scrapes a side wall: it does not come back to the bay's centre line. Steer on the sideways offset y_B as well as the heading theta_B, e.g. w = k_theta (theta_ref - theta_B) with theta_ref = -atan(k_y y_B).",
             _straight_in,
             ("collision-side", "outside-side"),
         ),
