@@ -29,11 +29,12 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from ._validate import finite_float, instance_of, nonnegative_float, point_array, pose_array, positive_float
+from .errors import ConfigError
 from .frames import world_to_robot
 from .kinematics import unicycle_to_wheels, wheel_speeds_to_angular
 from .spec import BURGER, LAB_LIMITS, Limits
 
-__all__ = ["Gains", "MoveToCommand", "move_to", "move_to_controller"]
+__all__ = ["Gains", "MoveToCommand", "move_to", "move_to_controller", "p_law_controller"]
 
 
 @dataclass(frozen=True)
@@ -124,5 +125,29 @@ def move_to_controller(goal_W, gains: Gains = Gains(), limits: Limits = LAB_LIMI
             obs.note("arrived", goal=goal.tolist(), distance_m=step.distance_m)
             return None
         return step.v_mps, step.w_radps
+
+    return control
+
+
+def p_law_controller(p_law, goal_W, gains: Gains = Gains(), limits: Limits = LAB_LIMITS):
+    """A controller for ``turtlelab.run`` from a P-law written as a plain function (lab 02's exercise).
+
+    ``p_law(goal_W, pose_WR, k_x, k_theta, v_max_mps, w_max_radps) -> (v_mps, w_radps)`` is
+    called on the odometry pose with these gains and body limits; the run ends, with an
+    "arrived" event, once the goal is closer than ``gains.tolerance_m``, as with
+    ``move_to_controller``. The robot's ``drive`` still keeps each wheel within its limit.
+    """
+    if not callable(p_law):
+        raise ConfigError(f"p_law must be a function (goal_W, pose_WR, k_x, k_theta, v_max_mps, w_max_radps) -> (v, w), got {p_law!r}")
+    goal = point_array("goal_W", goal_W)
+    move_to(goal, (0.0, 0.0, 0.0), gains, limits)  # checks gains and limits now, not mid-run
+
+    def control(obs):
+        distance = math.hypot(*(goal - obs.pose[:2]))
+        if distance < gains.tolerance_m:
+            obs.note("arrived", goal=goal.tolist(), distance_m=distance)
+            return None
+        v, w = p_law(goal, obs.pose, gains.k_x, gains.k_theta, limits.max_linear_mps, limits.max_angular_radps)
+        return finite_float("v from p_law", v), finite_float("w from p_law", w)
 
     return control

@@ -153,7 +153,7 @@ class Exercise:
         those, the one that agrees with the student on the most cases wins (the first listed
         on a tie), so two mistakes that differ somewhere each get their own hint.
         """
-        index = self.cases.index(failing)
+        index = next(i for i, case in enumerate(self.cases) if case is failing)  # by identity: cases may hold arrays
         best, best_agreement = None, -1
         for mistake in self.mistakes:
             outputs = [_call_quietly(mistake.answer, case) for case in self.cases]
