@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .control import Gains, move_to_controller
+from .control import Gains, move_to_controller, p_law_controller
 from .run import Trace, run
 from .spec import BURGER, LAB_LIMITS, Limits
 from .trajectory import WaypointResult, follow, square_waypoints
@@ -60,16 +60,22 @@ def simulate_move_to(
     seed: int | None = 0,
     noise: bool = True,
     scenario: MoveToScenario = MOVE_TO,
+    p_law=None,
 ) -> Trace:
     """One closed-loop move_to run in the simulator with these gains and limits.
 
     The keyword names are the sliders of lab 02. The trace also carries ``goal_W`` and
-    ``limits`` for the figures.
+    ``limits`` for the figures. ``p_law``, if given, replaces ``move_to``'s P-law (see
+    ``turtlelab.control.p_law_controller``): lab 02 drives the loop with the student's own.
     """
     gains = Gains(k_x, k_theta)
     limits = Limits(max_linear_mps, max_angular_radps, BURGER.half_track_m)
     robot = _sim_robot(scenario.world, scenario.start, seed, noise, limits)
-    trace = run(robot, move_to_controller(scenario.goal_W, gains, limits), dt_s=scenario.dt_s, max_time_s=scenario.max_time_s)
+    if p_law is None:
+        controller = move_to_controller(scenario.goal_W, gains, limits)
+    else:
+        controller = p_law_controller(p_law, scenario.goal_W, gains, limits)
+    trace = run(robot, controller, dt_s=scenario.dt_s, max_time_s=scenario.max_time_s)
     trace.goal_W = np.asarray(scenario.goal_W, dtype=float)
     trace.limits = limits
     return trace
@@ -91,13 +97,16 @@ def simulate_square(
     return trace, results
 
 
-def move_to_panel(*, seed: int | None = 0, noise: bool = True, scenario: MoveToScenario = MOVE_TO, figsize=(10.0, 4.2)):
-    """Lab 02's tuning panel: sliders for K_x, K_theta and both limits; each change re-runs and redraws."""
+def move_to_panel(*, seed: int | None = 0, noise: bool = True, scenario: MoveToScenario = MOVE_TO, figsize=(10.0, 4.2), p_law=None):
+    """Lab 02's tuning panel: sliders for K_x, K_theta and both limits; each change re-runs and redraws.
+
+    ``p_law``: the P-law the loop runs (default ``move_to``'s), as in ``simulate_move_to``.
+    """
     from .figures import draw_move_to
     from .widgets import TuningPanel, slider
 
     def simulate(k_x, k_theta, max_linear_mps, max_angular_radps):
-        return simulate_move_to(k_x, k_theta, max_linear_mps, max_angular_radps, seed=seed, noise=noise, scenario=scenario)
+        return simulate_move_to(k_x, k_theta, max_linear_mps, max_angular_radps, seed=seed, noise=noise, scenario=scenario, p_law=p_law)
 
     return TuningPanel(
         simulate=simulate,
