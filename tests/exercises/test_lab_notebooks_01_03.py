@@ -77,3 +77,12 @@ def test_the_solutions_are_written_by_hand_not_the_package_reference():
     for _, _, answer, check_cell in CELLS:
         solution = "".join(answer["source"])
         assert "turtlelab" not in solution, solution
+
+
+def test_a_passing_check_cell_shows_one_line_and_no_value(capsys):
+    # nbgrader takes a graded cell's value as partial credit: the cell must end without one
+    from turtlelab.exercises import check
+    from turtlelab.frames import rotation
+
+    assert check("1.1", rotation) is None
+    assert capsys.readouterr().out == "✔ Exercise 1.1 (the rotation matrix R_z(θ)): right on all 10 cases.\n"

@@ -55,9 +55,13 @@ def exercise(exercise_id: str) -> Exercise:
     return exercises[exercise_id]
 
 
-def check(exercise_id: str, answer: Callable[..., Any] | None) -> Report:
-    """Check the student's ``answer`` to exercise ``exercise_id``: one line on a pass, else :class:`ExerciseFailed`."""
-    return exercise(exercise_id).check(answer)
+def check(exercise_id: str, answer: Callable[..., Any] | None) -> None:
+    """Check the student's ``answer`` to exercise ``exercise_id``: one line on a pass, else :class:`ExerciseFailed`.
+
+    Returns nothing, so a check cell shows only that line: nbgrader reads a graded cell's
+    value as its partial credit. ``exercise(exercise_id).evaluate(answer)`` gives the report.
+    """
+    exercise(exercise_id).check(answer)
 
 
 def use(exercise_id: str, answer: Callable[..., Any] | None) -> Callable[..., Any]:
