@@ -1,7 +1,9 @@
-"""Lab 03's exercises: the square's corners, and the odometry's drift from the ground truth.
+"""Lab 03's exercises: the square's corners, the odometry's drift from the ground truth, and how
+far a path strays from the square.
 
-References: ``turtlelab.trajectory.square_waypoints`` and ``turtlelab.frames.wrap_angle``
-(the drift is the trace's ``drift_m`` beside the heading's wrapped difference).
+References: ``turtlelab.trajectory.square_waypoints``, ``turtlelab.frames.wrap_angle`` (the
+drift is the trace's ``drift_m`` beside the heading's wrapped difference) and
+``turtlelab.geometry.polyline_distance_m``.
 """
 
 from __future__ import annotations
@@ -11,10 +13,11 @@ import math
 import numpy as np
 
 from ..frames import rotation, wrap_angle
+from ..geometry import polyline_distance_m
 from ..trajectory import square_waypoints
 from ._core import Case, Exercise, Mistake
 
-__all__ = ["EXERCISES", "square_corners_reference", "pose_drift_reference"]
+__all__ = ["EXERCISES", "square_corners_reference", "pose_drift_reference", "distance_to_square_reference"]
 
 PI = math.pi
 
@@ -92,7 +95,7 @@ SQUARE_CORNERS = Exercise(
 )
 
 
-# ----- 3.2 the drift ------------------------------------------------------------------------------
+# ----- 3.3 the drift ------------------------------------------------------------------------------
 def pose_drift_reference(odometry_WR, truth_WR):
     """(n, 2): position drift |odometry - truth| [m] and heading drift wrap(θ_odometry - θ_truth) [rad]."""
     odometry = np.asarray(odometry_WR, dtype=float)
@@ -120,7 +123,7 @@ _ODOMETRY_PATH = _TRUE_PATH + _RNG_ODOMETRY.normal(0.0, [0.02, 0.02, 0.05], size
 _ODOMETRY_PATH[:, 2] = wrap_angle(_ODOMETRY_PATH[:, 2])
 
 POSE_DRIFT = Exercise(
-    "3.2",
+    "3.3",
     "the odometry's drift",
     reference=pose_drift_reference,
     cases=[
@@ -167,5 +170,79 @@ POSE_DRIFT = Exercise(
     points=2,
 )
 
-EXERCISES = [SQUARE_CORNERS, POSE_DRIFT]
+
+
+# ----- 3.2 how far a path strays from the square --------------------------------------------------
+def distance_to_square_reference(points_W, corners_W):
+    """(n,) distance [m] from each point (n, 2) to the nearest edge of the closed polygon ``corners_W`` (k, 2)."""
+    return polyline_distance_m(np.asarray(points_W, dtype=float), np.asarray(corners_W, dtype=float), closed=True)
+
+
+def _edges(corners, closed=True):
+    corners = np.asarray(corners, dtype=float)
+    ends = np.roll(corners, -1, axis=0)
+    return (corners, ends) if closed else (corners[:-1], ends[:-1])
+
+
+def _to_edges(points_W, corners_W, *, closed=True, clamp=True, squared=False):
+    p = np.asarray(points_W, dtype=float)[:, None, :]
+    a, b = _edges(corners_W, closed)
+    ab = b - a
+    # the foot of the perpendicular: a + f (b - a), f = (p - a).(b - a) / |b - a|^2, kept on the edge
+    f = np.sum((p - a) * ab, axis=-1) / np.sum(ab * ab, axis=-1)
+    if clamp:
+        f = np.clip(f, 0.0, 1.0)
+    gap = p - (a + f[..., None] * ab)
+    squared_m2 = np.sum(gap * gap, axis=-1).min(axis=1)
+    return squared_m2 if squared else np.sqrt(squared_m2)
+
+
+def _to_corners(points_W, corners_W):
+    p = np.asarray(points_W, dtype=float)[:, None, :]
+    return np.hypot(*(p - np.asarray(corners_W, dtype=float)).transpose(2, 0, 1)).min(axis=1)
+
+
+_UNIT_SQUARE = np.array([[1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.0, 0.0]])  # from the origin facing +x, counter-clockwise
+_LAB_SQUARE = np.array([[1.75, 0.75], [1.75, 1.75], [0.75, 1.75], [0.75, 0.75]])
+DISTANCE_TO_SQUARE = Exercise(
+    "3.2",
+    "how far a path strays from the square",
+    reference=distance_to_square_reference,
+    cases=[
+        Case((np.array([[0.5, 0.0], [1.0, 0.5], [0.5, 1.0]]), _UNIT_SQUARE), "points on three edges: all 0"),
+        Case((np.array([[0.5, 0.1], [0.9, 0.5], [0.5, 0.5]]), _UNIT_SQUARE), "inside, near edges, and the middle"),
+        Case((np.array([[0.0, 0.5], [0.05, 0.4]]), _UNIT_SQUARE), "on and near the edge from the last corner back to the first (the start's left side)"),
+        Case((np.array([[0.5, -0.04], [0.3, 0.02]]), _UNIT_SQUARE), "near the first edge, from the start to the first corner"),
+        Case((np.array([[1.1, -0.1], [1.2, 1.3], [-0.3, -0.4]]), _UNIT_SQUARE), "outside, beyond the corners: the nearest point is a corner"),
+        Case((np.array([[2.0, 0.5], [0.5, 3.0]]), _UNIT_SQUARE), "far outside, level with an edge"),
+        Case((np.array([[1.0, 1.0], [0.0, 0.0]]), _UNIT_SQUARE), "on two corners"),
+        Case((np.array([[1.80, 0.80], [1.25, 1.70], [0.70, 1.20], [1.2, 0.76], [1.25, 1.25]]), _LAB_SQUARE), "the lab's square: a rounded path near each edge, and the middle"),
+    ],
+    arg_names=("points_W", "corners_W"),
+    mistakes=[
+        Mistake(
+            "not-closed",
+            "the square closes: the edge from the last corner (the start) back to the first is the path's first edge, so include it.",
+            lambda p, c: _to_edges(p, c, closed=False),
+        ),
+        Mistake(
+            "infinite-lines",
+            "an edge ends at its corners: keep the foot of the perpendicular on the edge, f = clip((p - a)·(b - a) / |b - a|², 0, 1), so a point beyond a corner measures to the corner.",
+            lambda p, c: _to_edges(p, c, clamp=False),
+        ),
+        Mistake(
+            "corners-only",
+            "measure to the nearest point of each EDGE, not only to the corners: a point beside the middle of an edge is close to the square.",
+            _to_corners,
+        ),
+        Mistake(
+            "squared",
+            "a distance in metres: take the square root of the squared distance to the nearest foot point.",
+            lambda p, c: _to_edges(p, c, squared=True),
+        ),
+    ],
+    points=2,
+)
+
+EXERCISES = [SQUARE_CORNERS, DISTANCE_TO_SQUARE, POSE_DRIFT]
 
