@@ -33,7 +33,7 @@ def test_an_unwrapped_heading_drift_is_told_to_wrap():
         return np.column_stack([np.hypot(d[:, 0], d[:, 1]), d[:, 2]])
 
     text = exercise("3.3").evaluate(pose_drift).text
-    assert "expected: [[ 0.     -0.0832]]" in text and "got:      [[0.  6.2]]" in text
+    assert "expected: [[0, -0.08319]]" in text and "got:      [[0, 6.2]]" in text
     assert "3.1 and -3.1 rad are only 0.083 rad apart" in text
 
 

@@ -25,7 +25,7 @@ TOLERANCE_M = Gains().tolerance_m  # 0.02 m, the report's look-ahead
 # ----- 2.1 the P-law ------------------------------------------------------------------------------
 def p_control_reference(goal_W, pose_WR, k_x, k_theta, v_max_mps, w_max_radps):
     """(v, w) of ``move_to`` with body limits only (v and w clamped each; the wheel limit is exercise 2.3)."""
-    body_only = Limits(v_max_mps, w_max_radps, L_M, max_wheel_mps=v_max_mps + L_M * w_max_radps)
+    body_only = Limits(v_max_mps, w_max_radps, L_M, max_wheel_mps=v_max_mps + L_M * w_max_radps, beyond_spec=True)  # arithmetic, not a robot
     step = move_to(goal_W, pose_WR, Gains(k_x, k_theta, TOLERANCE_M), body_only)
     return step.v_mps, step.w_radps
 
@@ -205,7 +205,7 @@ WHEEL_SPEEDS = Exercise(
 def limit_wheels_reference(v_mps, w_radps, max_wheel_mps):
     """(v, w) scaled down together until neither wheel is faster than ``max_wheel_mps`` (``Limits.clamp``)."""
     # body limits that never bind, so only the wheel limit acts
-    wheel_only = Limits(abs(v_mps) + 1.0, abs(w_radps) + 1.0, L_M, max_wheel_mps=max_wheel_mps)
+    wheel_only = Limits(abs(v_mps) + 1.0, abs(w_radps) + 1.0, L_M, max_wheel_mps=max_wheel_mps, beyond_spec=True)
     return wheel_only.clamp(v_mps, w_radps)
 
 
