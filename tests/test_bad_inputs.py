@@ -11,7 +11,7 @@ from turtlelab import Gains, SearchBox
 from turtlelab.errors import ConfigError, TurtlelabError
 from turtlelab.gridplan import ClearanceGrid, NoPathError, plan_path
 from turtlelab.parking import BayParker, ReportParker
-from turtlelab.robot.messages import MessageError, scan_from_message
+from turtlelab.ros.messages import MessageError, scan_from_message
 from turtlelab import Scan
 from turtlelab.spec import LAB_LIMITS
 from turtlelab.widgets import slider

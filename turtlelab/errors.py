@@ -15,6 +15,7 @@ __all__ = [
     "ConfigError",
     "WorldFileError",
     "MissingExtraError",
+    "MessageError",
     "BackendUnavailableError",
     "unknown_name_error",
 ]
@@ -30,6 +31,10 @@ class ConfigError(TurtlelabError, ValueError):
 
 class WorldFileError(TurtlelabError, ValueError):
     """A world file that cannot be loaded: the message names the file, the key and the value."""
+
+
+class MessageError(TurtlelabError, ValueError):
+    """A ROS message (rosbridge JSON) that does not fit its type or the protocol; the text says which field and why."""
 
 
 class MissingExtraError(TurtlelabError, ImportError):

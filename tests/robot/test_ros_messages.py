@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from ros_msgdefs import _full, _merge, _store, example, shape_errors
 
 from turtlelab.errors import ConfigError
-from turtlelab.robot.messages import (
+from turtlelab.ros.messages import (
     MessageError,
     cmd_vel_message,
     imu_from_message,
@@ -22,7 +22,7 @@ from turtlelab.robot.messages import (
     stamp_seconds,
     yaw_from_quaternion,
 )
-from turtlelab.robot.profiles import PROFILES, profile_from_types, profile_named
+from turtlelab.ros.profiles import PROFILES, profile_from_types, profile_named
 
 PROFILE_NAMES = sorted(PROFILES)
 

@@ -27,7 +27,8 @@ rosbags_typesys = pytest.importorskip("rosbags.typesys")
 
 from websockets.sync.client import connect  # noqa: E402
 
-from turtlelab.sim.messages import MESSAGES, default_message, populate  # noqa: E402
+from turtlelab.ros.definitions import MESSAGES, default_message, populate  # noqa: E402
+from turtlelab.ros.profiles import PROFILES  # noqa: E402
 from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
 
 STORES = {"noetic": "ROS1_NOETIC", "humble": "ROS2_HUMBLE", "jazzy": "ROS2_JAZZY"}
@@ -122,14 +123,14 @@ def test_hand_written_definitions_match_the_official_ones(profile):
     store = typestore(profile)
     for short in MESSAGES:
         package, name = short.split("/")
-        check_shape(default_message(short, profile != "noetic"), f"{package}/msg/{name}", store, profile == "noetic", short)
+        check_shape(default_message(short, PROFILES[profile]), f"{package}/msg/{name}", store, profile == "noetic", short)
 
 
 def test_cmd_vel_types_per_profile_match_the_official_ones():
     for profile, type_name in (("noetic", "geometry_msgs/msg/Twist"), ("humble", "geometry_msgs/msg/Twist"), ("jazzy", "geometry_msgs/msg/TwistStamped")):
         store = typestore(profile)
         short = type_name.replace("/msg/", "/")
-        check_shape(populate({}, short, profile != "noetic"), type_name, store, profile == "noetic", short)
+        check_shape(populate({}, short, PROFILES[profile]), type_name, store, profile == "noetic", short)
 
 
 def test_lds01_scan_conventions():

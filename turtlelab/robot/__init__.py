@@ -9,8 +9,8 @@ roslibpy is imported only when connecting; without it the error names
 
 from .connect import HOST_ENV, PORT_ENV, PROFILE_ENV, SimulatorOptionWarning, connect_ros
 from .link import RobotConnectionError, RosbridgeLink
-from .messages import MessageError
-from .profiles import PROFILES, Profile
+from ..errors import MessageError
+from ..ros.profiles import PROFILES, Profile
 from .ros_robot import RosRobot, SafetyStopError, SensorTimeoutError
 
 __all__ = [

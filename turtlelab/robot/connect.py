@@ -33,7 +33,7 @@ from ..frames import wrap_angle
 from ..spec import LAB_LIMITS, Limits
 from ..world import World, load_world
 from .link import RosbridgeLink
-from .profiles import profile_named
+from ..ros.profiles import profile_named
 from .ros_robot import RosRobot
 
 __all__ = ["connect_ros", "SimulatorOptionWarning", "HOST_ENV", "PORT_ENV", "PROFILE_ENV"]

@@ -44,8 +44,8 @@ from ..readings import Imu, Odometry
 from ..readings import Scan
 from ..spec import BURGER, LAB_LIMITS, Limits
 from .link import RobotConnectionError
-from .messages import MessageError, cmd_vel_message, imu_from_message, odometry_from_message, scan_from_message
-from .profiles import Profile, profile_from_types
+from ..ros.messages import MessageError, cmd_vel_message, imu_from_message, odometry_from_message, scan_from_message
+from ..ros.profiles import Profile, profile_from_types
 
 __all__ = ["RosRobot", "SafetyStopError", "SensorTimeoutError", "TOPICS"]
 

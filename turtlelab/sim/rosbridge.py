@@ -23,7 +23,7 @@ module follows the reference server (rosbridge_suite) where a client can tell:
 
 Not implemented (logged as unsupported): ``compression`` other than "none" and
 ``fragment_size`` on outgoing messages. Incoming ``fragment`` messages are reassembled.
-Only the message types in :mod:`turtlelab.sim.messages` are known, as a ROS machine knows
+Only the message types in :mod:`turtlelab.ros.definitions` are known, as a ROS machine knows
 only the packages it has installed.
 """
 
@@ -38,16 +38,15 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from .messages import MESSAGES, SERVICES, MessageError, canonical_type, jsonable, populate, populate_service_args, time_msg, wire_type
+from ..errors import MessageError
+from ..ros.definitions import MESSAGES, SERVICES, jsonable, populate, populate_service_args
+from ..ros.messages import stamp_message
+from ..ros.profiles import Profile
 
-__all__ = ["Graph", "Session", "ProtocolError", "MAX_BUFFER_CHARS", "resolve_name", "encode"]
+__all__ = ["Graph", "Session", "MAX_BUFFER_CHARS", "resolve_name", "encode"]
 
 MAX_BUFFER_CHARS = 1 << 20  # unparsable input beyond this is dropped rather than kept
 _DECODER = json.JSONDecoder()
-
-
-class ProtocolError(ValueError):
-    """A message the protocol rejects; logged on the server, as rosbridge does."""
 
 
 def resolve_name(name: str) -> str:
@@ -86,8 +85,8 @@ class Graph:
     schedules ``fn`` on the server's event loop (for queued, throttled messages).
     """
 
-    def __init__(self, ros2: bool, clock: Callable[[], float], call_later: Callable[[float, Callable[[], None]], Any], logger: logging.Logger):
-        self.ros2 = ros2
+    def __init__(self, profile: Profile, clock: Callable[[], float], call_later: Callable[[float, Callable[[], None]], Any], logger: logging.Logger):
+        self.profile = profile
         self.clock = clock
         self.call_later = call_later
         self.logger = logger
@@ -127,18 +126,18 @@ class Graph:
     # rosapi
     def _rosapi_topics(self, request):
         names = sorted(self.topics)
-        return {"topics": names, "types": [wire_type(self.topics[n].type, self.ros2) for n in names]}
+        return {"topics": names, "types": [self.profile.type_name(self.topics[n].type) for n in names]}
 
     def _rosapi_topic_type(self, request):
         t = self.topics.get(resolve_name(request["topic"])) if request["topic"] else None
-        return {"type": wire_type(t.type, self.ros2) if t else ""}
+        return {"type": self.profile.type_name(t.type) if t else ""}
 
     def _rosapi_services(self, request):
         return {"services": sorted(self.services)}
 
     def _rosapi_service_type(self, request):
         s = self.services.get(resolve_name(request["service"])) if request["service"] else None
-        return {"type": wire_type(s.type, self.ros2, "srv") if s and s.type else ""}
+        return {"type": self.profile.type_name(s.type, "srv") if s and s.type else ""}
 
     def forget(self, topic: _Topic) -> None:
         if not topic.permanent and not topic.publishers and not topic.subscribers:
@@ -197,14 +196,14 @@ def _check_fields(msg: dict, required: tuple[tuple[str, type | tuple], ...], opt
     """rosbridge's basic_type_check: required fields present, every given one of its type."""
     for name, _ in required:
         if name not in msg:
-            raise ProtocolError(f"Expected a {name} field but none was found.")
+            raise MessageError(f"Expected a {name} field but none was found.")
     for name, types in required + optional:
         if name in msg:
             value = msg[name]
             kinds = types if isinstance(types, tuple) else (types,)
             if not isinstance(value, kinds) or (isinstance(value, bool) and bool not in kinds):
                 names = ", ".join(k.__name__ for k in kinds)
-                raise ProtocolError(f"Expected field {name} to be one of ({names}). Invalid value: {value!r}")
+                raise MessageError(f"Expected field {name} to be one of ({names}). Invalid value: {value!r}")
 
 
 class Session:
@@ -291,7 +290,7 @@ class Session:
             return
         try:
             handler(message)
-        except (ProtocolError, MessageError) as error:
+        except MessageError as error:
             self.log(logging.ERROR, f"{op}: {error}", mid)
         except Exception as error:  # a bug of ours must not end the connection either
             self.graph.logger.exception("[Client %s] %s failed", self.client_id, op)
@@ -320,11 +319,11 @@ class Session:
 
     # ----- topics -----
     def _resolve_type(self, type_name: str) -> str:
-        canonical = canonical_type(type_name, self.graph.ros2)
+        canonical = self.graph.profile.canonical_type(type_name)
         if canonical is None:
-            raise ProtocolError(f"{type_name} is not a valid type string")
+            raise MessageError(f"{type_name} is not a valid type string")
         if canonical not in MESSAGES:
-            raise ProtocolError(f"Unable to load the message type {type_name}: the virtual TurtleBot3 knows {sorted(MESSAGES)}")
+            raise MessageError(f"Unable to load the message type {type_name}: the virtual TurtleBot3 knows {sorted(MESSAGES)}")
         return canonical
 
     def _topic_for(self, name: str, type_name: str | None) -> _Topic:
@@ -333,15 +332,15 @@ class Session:
         existing = graph.topics.get(name)
         if type_name is None:
             if existing is None:
-                raise ProtocolError(f"Cannot infer topic type for topic {name} as it is not yet advertised")
+                raise MessageError(f"Cannot infer topic type for topic {name} as it is not yet advertised")
             return existing
         canonical = self._resolve_type(type_name)
         if existing is None:
             existing = graph.topics[name] = _Topic(name, canonical)
         elif existing.type != canonical:
-            raise ProtocolError(
+            raise MessageError(
                 f"Tried to register topic {name} with type {type_name} but it is already established with type "
-                f"{wire_type(existing.type, graph.ros2)}"
+                f"{graph.profile.type_name(existing.type)}"
             )
         return existing
 
@@ -360,9 +359,9 @@ class Session:
         _check_fields(msg, (("topic", str),), (("latch", bool), ("queue_size", int)))
         topic = self._topic_for(msg["topic"], None)
         body = msg.get("msg", {})
-        full = populate(body, topic.type, self.graph.ros2)
+        full = populate(body, topic.type, self.graph.profile)
         if isinstance(body, dict) and isinstance(body.get("header"), dict) and "stamp" not in body["header"]:
-            full["header"]["stamp"] = time_msg(self.graph.clock(), self.graph.ros2)
+            full["header"]["stamp"] = stamp_message(self.graph.clock(), self.graph.profile)
         topic.publishers.add(self)  # rosbridge registers a publisher on first publish
         self.graph.publish(topic.name, full)
 
@@ -374,7 +373,7 @@ class Session:
         )
         compression = msg.get("compression", "none")
         if compression != "none":
-            raise ProtocolError(f"compression {compression!r} is not supported by the virtual TurtleBot3; use 'none'")
+            raise MessageError(f"compression {compression!r} is not supported by the virtual TurtleBot3; use 'none'")
         topic = self._topic_for(msg["topic"], msg.get("type"))
         subscription = topic.subscribers.get(self)
         if subscription is None:
@@ -423,7 +422,7 @@ class Session:
             service.provider.send(encode({"op": "call_service", "id": call_id, "service": name, "args": msg.get("args", {})}))
             return
         try:
-            request = populate_service_args(msg.get("args", []), service.type, self.graph.ros2)
+            request = populate_service_args(msg.get("args", []), service.type, self.graph.profile)
             values = service.handler(request)
         except Exception as error:
             self._service_failure(msg["service"], cid, str(error))
@@ -438,12 +437,12 @@ class Session:
         name = resolve_name(msg["service"])
         existing = self.graph.services.get(name)
         if existing is not None and existing.provider is None:
-            raise ProtocolError(f"service {name} is served by the robot and cannot be advertised by a client")
+            raise MessageError(f"service {name} is served by the robot and cannot be advertised by a client")
         if existing is not None:
             self.log(logging.WARNING, f"Duplicate service advertised. Overwriting {name}.")
-        canonical = canonical_type(msg["type"], self.graph.ros2, "srv")
+        canonical = self.graph.profile.canonical_type(msg["type"], "srv")
         if canonical is None:
-            raise ProtocolError(f"{msg['type']} is not a valid type string")
+            raise MessageError(f"{msg['type']} is not a valid type string")
         self.graph.services[name] = _Service(name, canonical, provider=self)
 
     def unadvertise_service(self, msg: dict) -> None:
@@ -457,7 +456,7 @@ class Session:
         _check_fields(msg, (("service", str),), (("result", bool),))
         pending = self.graph.pending_calls.pop(msg.get("id"), None)
         if pending is None:
-            raise ProtocolError(f"no pending call with id {msg.get('id')!r} for service {msg['service']}")
+            raise MessageError(f"no pending call with id {msg.get('id')!r} for service {msg['service']}")
         caller, caller_id, name = pending
         reply = {"op": "service_response", "service": name, "values": msg.get("values", {}), "result": msg.get("result", True)}
         if caller_id is not None:
@@ -468,7 +467,7 @@ class Session:
         _check_fields(msg, (("id", (str, int)), ("data", str), ("num", int), ("total", int)))
         total, num = msg["total"], msg["num"]
         if not 0 <= num < total:
-            raise ProtocolError(f"fragment num {num} is outside 0..{total - 1}")
+            raise MessageError(f"fragment num {num} is outside 0..{total - 1}")
         parts = self._fragments.setdefault(msg["id"], {})
         parts[num] = msg["data"]
         if len(parts) == total:
@@ -477,5 +476,5 @@ class Session:
             try:
                 message = json.loads(text)
             except ValueError:
-                raise ProtocolError(f"the {total} fragments of {msg['id']!r} do not join into JSON") from None
+                raise MessageError(f"the {total} fragments of {msg['id']!r} do not join into JSON") from None
             self.dispatch(message)

@@ -27,7 +27,7 @@ topic               type                             what
 Services: ``/rosapi/topics``, ``/rosapi/topic_type``, ``/rosapi/services``,
 ``/rosapi/service_type`` and, simulator only, ``/sim/reset`` (std_srvs/Empty).
 
-The firmware's behaviour is kept (see :mod:`turtlelab.sim.profiles`): commands are
+The firmware's behaviour is kept (see :mod:`turtlelab.ros.profiles`): commands are
 truncated and clamped as the firmware does; on ROS 2 profiles the robot keeps its last
 command for ever when a client disappears (there is no cmd_vel timeout on a real ROS 2
 TurtleBot3); on noetic it stops 0.5 s after the last command. The odom frame starts at
@@ -53,15 +53,16 @@ import numpy as np
 from ..errors import ConfigError, MissingExtraError
 from ..kinematics import unicycle_to_wheels, wheels_to_unicycle
 from ..spec import Limits
-from .messages import default_message, float32, float32_list, time_msg, yaw_quaternion
-from .profiles import PROFILES, Profile, get_profile
+from ..readings import Imu, Odometry
+from ..ros.definitions import default_message, float32
+from ..ros.messages import GRAVITY_MPS2, header_message, imu_message, odometry_message, scan_message
+from ..ros.profiles import PROFILES, Profile, profile_named
 from .robot import SimRobot
 from .rosbridge import Graph, Session
 
 __all__ = ["VirtualTurtleBot", "DEFAULT_PORT", "add_serve_arguments", "serve_command"]
 
 DEFAULT_PORT = 9090
-GRAVITY_MPS2 = 9.80665
 _CLIENT_QUEUE_FRAMES = 1000  # frames waiting for a slow client; the oldest is dropped beyond
 _MAX_CATCH_UP_S = 0.5  # if the loop fell further behind than this, time jumps instead of replaying
 _BATTERY_FULL_V, _BATTERY_EMPTY_V, _BATTERY_DRAIN_VPS = 12.4, 11.0, 1.0e-4  # the simulator's stand-in
@@ -96,7 +97,7 @@ class VirtualTurtleBot:
         invalid_range_m: float = 0.0,
         real_time_factor: float = 1.0,
     ):
-        self.profile = get_profile(profile)
+        self.profile = profile_named(profile)
         if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
             raise ConfigError(f"port must be an integer in 0..65535 (0: any free port), got {port!r}")
         if not isinstance(host, str) or not host:
@@ -315,8 +316,8 @@ class VirtualTurtleBot:
 
     # ----- the ROS graph of the robot ------------------------------------------------------------------------
     def _build_graph(self, loop: asyncio.AbstractEventLoop) -> Graph:
-        graph = Graph(self.profile.ros2, self._ros_time, loop.call_later, self.logger)
-        graph.add_topic("/cmd_vel", self.profile.cmd_vel_type, on_message=self._on_cmd_vel)
+        graph = Graph(self.profile, self._ros_time, loop.call_later, self.logger)
+        graph.add_topic("/cmd_vel", self.profile.cmd_vel_canonical, on_message=self._on_cmd_vel)
         for name, type_name in (
             ("/scan", "sensor_msgs/LaserScan"),
             ("/odom", "nav_msgs/Odometry"),
@@ -337,7 +338,7 @@ class VirtualTurtleBot:
     def _on_cmd_vel(self, message: dict) -> None:
         """The firmware: truncate to the command resolution, clamp the body, then each wheel on its own."""
         p = self.profile
-        twist = message["twist"] if p.cmd_vel_type.endswith("Stamped") else message
+        twist = message["twist"] if p.cmd_vel_stamped else message
         v, w = twist["linear"]["x"], twist["angular"]["z"]
         if p.command_step:
             v, w = _truncate(v, p.command_step), _truncate(w, p.command_step)
@@ -368,8 +369,9 @@ class VirtualTurtleBot:
     def _ros_time(self) -> float:
         return self._epoch_s + self._sim_s
 
-    def _stamp(self, robot_time_s: float) -> dict[str, int]:
-        return time_msg(self._epoch_s + self._robot_t0_s + robot_time_s, self.profile.ros2)
+    def _ros_stamp_s(self, robot_time_s: float) -> float:
+        """The ROS time [s] of a moment of the robot's own clock."""
+        return self._epoch_s + self._robot_t0_s + robot_time_s
 
     async def _run_clock(self) -> None:
         loop = asyncio.get_running_loop()
@@ -449,55 +451,30 @@ class VirtualTurtleBot:
             graph.publish(topic, message)
 
     # ----- messages ------------------------------------------------------------------------------------------------
-    def _header(self, robot_time_s: float, frame_id: str) -> dict:
-        header = {"stamp": self._stamp(robot_time_s), "frame_id": frame_id}
-        if not self.profile.ros2:
-            header = {"seq": 0, **header}
-        return header
-
     def _scan_message(self, scan) -> dict:
-        lidar = self._robot.lidar
-        ranges = np.where(scan.valid, scan.ranges_m, self.invalid_range_m)
-        message = default_message("sensor_msgs/LaserScan", self.profile.ros2)
-        message.update(
-            header=self._header(scan.stamp_s, "base_scan"),
-            angle_min=float32(scan.angle_min_rad),
-            angle_max=float32(2.0 * math.pi),  # as the LDS-01 driver writes it; the beam count is len(ranges)
-            angle_increment=float32(scan.angle_increment_rad),
-            time_increment=float32(lidar.period_s / len(scan)),
-            scan_time=float32(lidar.period_s),
-            range_min=float32(scan.range_min_m),
-            range_max=float32(scan.range_max_m),
-            ranges=float32_list(ranges),
-            # a stand-in: returns have a constant intensity, invalid beams none
-            intensities=float32_list(np.where(scan.valid, 1000.0, 0.0)),
+        return scan_message(
+            scan,
+            self.profile,
+            self._ros_stamp_s(scan.stamp_s),
+            scan_time_s=self._robot.lidar.period_s,
+            invalid_range_m=self.invalid_range_m,
+            angle_max_rad=2.0 * math.pi,  # as the LDS-01 driver writes it; the beam count is len(ranges)
+            intensities=np.where(scan.valid, 1000.0, 0.0),  # a stand-in: returns have a constant intensity, invalid beams none
         )
-        return message
 
     def _odometry_message(self, stamp_s, pose, v_mps, w_radps, frame_id) -> dict:
-        message = default_message("nav_msgs/Odometry", self.profile.ros2)
-        message["header"] = self._header(stamp_s, frame_id)
-        message["child_frame_id"] = "base_footprint"
-        message["pose"]["pose"]["position"].update(x=float(pose[0]), y=float(pose[1]))
-        message["pose"]["pose"]["orientation"] = yaw_quaternion(float(pose[2]))
-        message["twist"]["twist"]["linear"]["x"] = float(v_mps)
-        message["twist"]["twist"]["angular"]["z"] = float(w_radps)
-        return message  # covariances stay zero, as the TurtleBot3 sends them
+        return odometry_message(Odometry(stamp_s, pose, v_mps, w_radps), self.profile, self._ros_stamp_s(stamp_s), frame_id)
 
-    def _imu_message(self, imu, accel_x_mps2, v_mps) -> dict:
-        message = default_message("sensor_msgs/Imu", self.profile.ros2)
-        message["header"] = self._header(imu.stamp_s, "imu_link")
-        message["orientation"] = yaw_quaternion(imu.yaw_rad)
-        message["angular_velocity"]["z"] = imu.yaw_rate_radps
+    def _imu_message(self, imu: Imu, accel_x_mps2, v_mps) -> dict:
         # specific force in the body frame: a_x = dv/dt, a_y = v w (centripetal), a_z = g
-        message["linear_acceleration"].update(x=accel_x_mps2, y=v_mps * imu.yaw_rate_radps, z=GRAVITY_MPS2)
-        return message
+        accel = (accel_x_mps2, v_mps * imu.yaw_rate_radps, GRAVITY_MPS2)
+        return imu_message(imu, self.profile, self._ros_stamp_s(imu.stamp_s), accel)
 
     def _joint_states_message(self, stamp_s, wheel_mps) -> dict:
         velocity = wheel_mps if self.profile.joint_velocity_in_mps else wheel_mps / self._robot.spec.wheel_radius_m
-        message = default_message("sensor_msgs/JointState", self.profile.ros2)
+        message = default_message("sensor_msgs/JointState", self.profile)
         message.update(
-            header=self._header(stamp_s, "base_link"),
+            header=header_message(self._ros_stamp_s(stamp_s), "base_link", self.profile),
             name=["wheel_left_joint", "wheel_right_joint"],
             position=self._wheel_angles_rad.tolist(),
             velocity=[float(x) for x in velocity],
@@ -511,9 +488,9 @@ class VirtualTurtleBot:
             percentage = 100.0 * (voltage - _BATTERY_EMPTY_V) / (_BATTERY_FULL_V - _BATTERY_EMPTY_V)
         else:
             percentage = voltage / 11.1  # the ROS 1 firmware's formula
-        message = default_message("sensor_msgs/BatteryState", self.profile.ros2)
+        message = default_message("sensor_msgs/BatteryState", self.profile)
         message.update(
-            header=self._header(stamp_s, ""),
+            header=header_message(self._ros_stamp_s(stamp_s), "", self.profile),
             voltage=float32(voltage),
             percentage=float32(percentage),
             design_capacity=float32(1.8),  # the Burger's 11.1 V 1800 mAh LiPo

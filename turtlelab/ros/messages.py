@@ -1,11 +1,14 @@
-"""Conversion between rosbridge JSON messages and turtlelab's types.
+"""Conversion both ways between turtlelab's readings and rosbridge JSON messages.
 
 rosbridge sends each ROS message as a JSON object with the message's own field names;
-NaN and +-inf arrive as ``null``. The functions here are pure: a dict in, a turtlelab
-object out (or the reverse for commands), so they are tested against the official message
-definitions without any network.
+NaN and +-inf travel as ``null``. The client (:mod:`turtlelab.robot`) turns incoming
+/odom, /imu and /scan into :class:`Odometry`, :class:`Imu` and :class:`Scan` and sends
+/cmd_vel; the virtual robot (:mod:`turtlelab.sim.server`) does the reverse. Both use the
+functions here, so each side is tested against the other (a round trip) and both against
+the official message definitions.
 
-A malformed message raises :class:`MessageError`; the backend drops it and counts it.
+The functions are pure: a dict in, a reading out, or the reverse. A malformed message
+raises :class:`turtlelab.errors.MessageError`; the receiver drops it and counts or logs it.
 """
 
 from __future__ import annotations
@@ -14,27 +17,32 @@ import math
 
 import numpy as np
 
-from ..errors import TurtlelabError
+from ..errors import MessageError
 from ..frames import wrap_angle
-from ..readings import Imu, Odometry
-from ..readings import Scan
+from ..readings import Imu, Odometry, Scan
 from ..spec import BURGER
+from .definitions import default_message, float32, float32_list
 from .profiles import Profile
 
 __all__ = [
     "MessageError",
+    "GRAVITY_MPS2",
     "yaw_from_quaternion",
+    "yaw_quaternion",
     "stamp_message",
     "stamp_seconds",
+    "header_message",
     "cmd_vel_message",
+    "cmd_vel_from_message",
+    "odometry_message",
     "odometry_from_message",
+    "imu_message",
     "imu_from_message",
+    "scan_message",
     "scan_from_message",
 ]
 
-
-class MessageError(TurtlelabError, ValueError):
-    """A rosbridge message that does not have the fields its type promises."""
+GRAVITY_MPS2 = 9.80665
 
 
 def _number(msg: dict, *path: str) -> float:
@@ -48,9 +56,13 @@ def _number(msg: dict, *path: str) -> float:
         return math.nan
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise MessageError(f"field {'.'.join(path)!r} must be a number, got {value!r}")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:  # an int beyond any float, such as 10**400
+        raise MessageError(f"field {'.'.join(path)!r} must be a finite number, got an integer of {value.bit_length()} bits") from None
 
 
+# ----- orientation and time ---------------------------------------------------------------------------
 def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
     """Heading (rotation about +z) of the unit quaternion (x, y, z, w) [rad], in (-pi, pi].
 
@@ -60,8 +72,13 @@ def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
     return wrap_angle(math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
 
 
+def yaw_quaternion(yaw_rad: float) -> dict[str, float]:
+    """The rotation by ``yaw`` about +z: q = (0, 0, sin(yaw/2), cos(yaw/2))."""
+    return {"x": 0.0, "y": 0.0, "z": math.sin(0.5 * yaw_rad), "w": math.cos(0.5 * yaw_rad)}
+
+
 def stamp_message(t_s: float, profile: Profile) -> dict:
-    """A ROS time {sec, nanosec} (ROS 2) or {secs, nsecs} (ROS 1) for t_s seconds."""
+    """A ROS time {sec, nanosec} (ROS 2) or {secs, nsecs} (ROS 1) for t_s >= 0 seconds."""
     sec_key, nsec_key = profile.time_keys
     seconds = math.floor(t_s)
     nanoseconds = min(int(round((t_s - seconds) * 1e9)), 999_999_999)
@@ -78,6 +95,13 @@ def stamp_seconds(stamp: dict) -> float:
     raise MessageError(f"a stamp needs sec/nanosec or secs/nsecs, got {stamp!r}")
 
 
+def header_message(stamp_s: float, frame_id: str, profile: Profile) -> dict:
+    """A std_msgs/Header: stamp and frame (and ROS 1's ``seq``, which rosbridge leaves 0)."""
+    header = {"stamp": stamp_message(stamp_s, profile), "frame_id": frame_id}
+    return {"seq": 0, **header} if profile.ros_version == 1 else header
+
+
+# ----- /cmd_vel -------------------------------------------------------------------------------------------
 def cmd_vel_message(v_mps: float, w_radps: float, profile: Profile, stamp_s: float = 0.0, frame_id: str = "base_link") -> dict:
     """The /cmd_vel message for body velocities (v, w): a Twist, or a TwistStamped on Jazzy.
 
@@ -90,6 +114,33 @@ def cmd_vel_message(v_mps: float, w_radps: float, profile: Profile, stamp_s: flo
     if not profile.cmd_vel_stamped:
         return twist
     return {"header": {"stamp": stamp_message(stamp_s, profile), "frame_id": frame_id}, "twist": twist}
+
+
+def cmd_vel_from_message(msg: dict, profile: Profile) -> tuple[float, float]:
+    """(linear.x [m/s], angular.z [rad/s]) of a /cmd_vel message; MessageError unless both are finite."""
+    twist = msg.get("twist") if profile.cmd_vel_stamped and isinstance(msg, dict) else msg
+    v, w = _number(twist, "linear", "x"), _number(twist, "angular", "z")
+    if not (math.isfinite(v) and math.isfinite(w)):
+        raise MessageError(f"a velocity command must be finite, got linear.x {v}, angular.z {w}")
+    return v, w
+
+
+# ----- /odom ----------------------------------------------------------------------------------------------
+def odometry_message(odom: Odometry, profile: Profile, stamp_s: float | None = None, frame_id: str = "odom", child_frame_id: str = "base_footprint") -> dict:
+    """A nav_msgs/Odometry for ``odom``: pose [x, y, yaw] in ``frame_id``, twist (v, w) in the child (robot) frame.
+
+    ``stamp_s`` is the ROS time of the header (default: the reading's own stamp).
+    Covariances stay zero, as the TurtleBot3 sends them.
+    """
+    x, y, yaw = (float(value) for value in odom.pose)
+    message = default_message("nav_msgs/Odometry", profile)
+    message["header"] = header_message(odom.stamp_s if stamp_s is None else stamp_s, frame_id, profile)
+    message["child_frame_id"] = child_frame_id
+    message["pose"]["pose"]["position"].update(x=x, y=y)
+    message["pose"]["pose"]["orientation"] = yaw_quaternion(yaw)
+    message["twist"]["twist"]["linear"]["x"] = float(odom.v_mps)
+    message["twist"]["twist"]["angular"]["z"] = float(odom.w_radps)
+    return message
 
 
 def odometry_from_message(msg: dict, stamp_s: float) -> Odometry:
@@ -111,6 +162,18 @@ def odometry_from_message(msg: dict, stamp_s: float) -> Odometry:
     return Odometry(stamp_s, np.array([x, y, yaw_from_quaternion(*q)]), v, w)
 
 
+# ----- /imu -----------------------------------------------------------------------------------------------
+def imu_message(imu: Imu, profile: Profile, stamp_s: float | None = None, linear_acceleration_mps2=(0.0, 0.0, GRAVITY_MPS2), frame_id: str = "imu_link") -> dict:
+    """A sensor_msgs/Imu for ``imu``: orientation from its yaw, gyro rate about +z, and the specific force [m/s^2]."""
+    ax, ay, az = (float(value) for value in linear_acceleration_mps2)
+    message = default_message("sensor_msgs/Imu", profile)
+    message["header"] = header_message(imu.stamp_s if stamp_s is None else stamp_s, frame_id, profile)
+    message["orientation"] = yaw_quaternion(imu.yaw_rad)
+    message["angular_velocity"]["z"] = float(imu.yaw_rate_radps)
+    message["linear_acceleration"].update(x=ax, y=ay, z=az)
+    return message
+
+
 def imu_from_message(msg: dict, stamp_s: float) -> Imu:
     """An Imu from a sensor_msgs/Imu message: yaw of the orientation, gyro rate about +z."""
     q = [_number(msg, "orientation", k) for k in ("x", "y", "z", "w")]
@@ -120,6 +183,43 @@ def imu_from_message(msg: dict, stamp_s: float) -> Imu:
     if abs(math.hypot(*q) - 1.0) > 1e-3:
         raise MessageError(f"imu orientation must be a unit quaternion, got {q}")
     return Imu(stamp_s, yaw_from_quaternion(*q), rate)
+
+
+# ----- /scan ----------------------------------------------------------------------------------------------
+def scan_message(
+    scan: Scan,
+    profile: Profile,
+    stamp_s: float | None = None,
+    *,
+    scan_time_s: float = 0.0,
+    invalid_range_m: float = 0.0,
+    angle_max_rad: float | None = None,
+    intensities=None,
+    frame_id: str = "base_scan",
+) -> dict:
+    """A sensor_msgs/LaserScan for ``scan``, float32 fields rounded as a real message carries them.
+
+    Invalid beams read ``invalid_range_m``: 0.0 (LDS-01), NaN (LDS-02) or inf (Gazebo), which
+    travel as null. ``angle_max_rad`` defaults to the last beam's angle (the LDS-01 driver
+    writes 2 pi instead); ``intensities`` default to none.
+    """
+    n = len(scan)
+    ranges = np.where(scan.valid, scan.ranges_m, invalid_range_m)
+    last_angle = scan.angle_min_rad + (n - 1) * scan.angle_increment_rad
+    message = default_message("sensor_msgs/LaserScan", profile)
+    message.update(
+        header=header_message(scan.stamp_s if stamp_s is None else stamp_s, frame_id, profile),
+        angle_min=float32(scan.angle_min_rad),
+        angle_max=float32(last_angle if angle_max_rad is None else angle_max_rad),
+        angle_increment=float32(scan.angle_increment_rad),
+        time_increment=float32(scan_time_s / n),
+        scan_time=float32(scan_time_s),
+        range_min=float32(scan.range_min_m),
+        range_max=float32(scan.range_max_m),
+        ranges=float32_list(ranges),
+        intensities=[] if intensities is None else float32_list(intensities),
+    )
+    return message
 
 
 def scan_from_message(msg: dict, stamp_s: float, sensor_offset_m: tuple[float, float] = BURGER.lidar_offset_m) -> Scan:
@@ -135,7 +235,7 @@ def scan_from_message(msg: dict, stamp_s: float, sensor_offset_m: tuple[float, f
     try:
         # JSON null -> NaN: whatever the driver meant (NaN, +inf, -inf), the beam is invalid
         ranges_m = np.array([math.nan if r is None else r for r in ranges], dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise MessageError("LaserScan 'ranges' must hold numbers or null") from None
     fields = {k: _number(msg, k) for k in ("angle_min", "angle_increment", "range_min", "range_max")}
     if not all(math.isfinite(value) for value in fields.values()) or fields["angle_increment"] == 0.0:

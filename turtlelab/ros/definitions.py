@@ -1,18 +1,18 @@
-"""ROS messages as rosbridge sends them: JSON-ready dicts, per ROS version.
+"""The ROS message and service types the TurtleBot3 speaks, as field lists, and rosbridge's rules for them.
 
-The few message and service types the virtual TurtleBot3 speaks are written out below as
-field lists, as in their ``.msg`` files. From those this module
+The types are written out below as in their ``.msg`` files. From those this module
 
-* builds outgoing messages (LaserScan, Odometry, Imu, ...) as plain dicts, with float32
-  fields rounded to float32 the way a real message carries them;
-* checks and completes incoming ones exactly the way rosbridge's ``populate_instance``
-  does: an unknown field fails the whole message, an int is accepted in a float field,
-  any other type mismatch fails, missing fields keep their defaults;
-* encodes NaN and +-inf as JSON ``null`` (JSON has neither).
+* builds a message with every field at its default (:func:`default_message`), for the
+  builders of :mod:`turtlelab.ros.messages` to fill in;
+* checks and completes incoming messages exactly the way rosbridge's ``populate_instance``
+  does (:func:`populate`): an unknown field fails the whole message, an int is accepted in
+  a float field, any other type mismatch fails, missing fields keep their defaults;
+* encodes NaN and +-inf as JSON ``null`` (:func:`jsonable`: JSON has neither).
 
-Time is ``{secs, nsecs}`` on ROS 1 and ``{sec, nanosec}`` on ROS 2 (which accepts both on
-input). ROS 1's Header also carries ``seq``. Type names are ``pkg/Type`` on ROS 1 and
-``pkg/msg/Type`` (services ``pkg/srv/Type``) on ROS 2; both servers accept ``pkg/Type``.
+The profile says how a distribution spells what differs: time is ``{secs, nsecs}`` on
+ROS 1 and ``{sec, nanosec}`` on ROS 2 (which accepts both on input); ROS 1's Header also
+carries ``seq``; type names are in :meth:`Profile.type_name`. Names here are canonical,
+``pkg/Type``.
 """
 
 from __future__ import annotations
@@ -22,20 +22,18 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import MessageError
+from .profiles import Profile
+
 __all__ = [
-    "MessageError",
     "MESSAGES",
     "SERVICES",
-    "canonical_type",
-    "wire_type",
     "default_message",
     "populate",
     "populate_service_args",
     "jsonable",
     "float32",
     "float32_list",
-    "time_msg",
-    "yaw_quaternion",
 ]
 
 # ----- definitions: (field, type); "T[]" a sequence, "T[n]" a fixed array, "time" builtin time -----
@@ -123,42 +121,9 @@ _FLOATS = {"float32", "float64"}
 _PRIMITIVES = _INTS | _FLOATS | {"bool", "string"}
 
 
-class MessageError(ValueError):
-    """An incoming message that does not fit its type; the text says which field and why."""
-
-
-# ----- type names ---------------------------------------------------------------------------------
-def canonical_type(name: object, ros2: bool, kind: str = "msg") -> str | None:
-    """``pkg/Type`` for a type name as a client may write it, or None if it is not one.
-
-    ROS 2 accepts ``pkg/Type`` and ``pkg/msg/Type`` (``pkg/srv/Type`` for services);
-    ROS 1 only ``pkg/Type``. rosapi's ROS 2 package ``rosapi_msgs`` maps to ``rosapi``.
-    """
-    if not isinstance(name, str):
-        return None
-    parts = name.strip("/").split("/")
-    if len(parts) == 3 and ros2 and parts[1] == kind:
-        parts = [parts[0], parts[2]]
-    if len(parts) != 2 or not all(parts):
-        return None
-    if parts[0] == "rosapi_msgs":
-        parts[0] = "rosapi"
-    return "/".join(parts)
-
-
-def wire_type(canonical: str, ros2: bool, kind: str = "msg") -> str:
-    """The name a ROS 1 or ROS 2 rosapi reports for ``pkg/Type``."""
-    package, name = canonical.split("/")
-    if not ros2:
-        return canonical
-    if package == "rosapi":
-        package = "rosapi_msgs"
-    return f"{package}/{kind}/{name}"
-
-
-def _fields(type_name: str, ros2: bool) -> tuple[tuple[str, str], ...]:
+def _fields(type_name: str, profile: Profile) -> tuple[tuple[str, str], ...]:
     fields = MESSAGES[type_name]
-    if type_name == "std_msgs/Header" and not ros2:
+    if type_name == "std_msgs/Header" and profile.ros_version == 1:
         fields = (("seq", "uint32"),) + fields
     return fields
 
@@ -172,20 +137,13 @@ def _split_array(field_type: str) -> tuple[str, int | None] | None:
 
 
 # ----- building messages ---------------------------------------------------------------------------
-def time_msg(t_s: float, ros2: bool) -> dict[str, int]:
-    """A time stamp: seconds and nanoseconds (t >= 0)."""
-    sec = int(math.floor(t_s))
-    nsec = min(int(round((t_s - sec) * 1e9)), 999_999_999)
-    return {"sec": sec, "nanosec": nsec} if ros2 else {"secs": sec, "nsecs": nsec}
-
-
-def _default(field_type: str, ros2: bool) -> Any:
+def _default(field_type: str, profile: Profile) -> Any:
     array = _split_array(field_type)
     if array is not None:
         base, size = array
-        return [] if size is None else [_default(base, ros2) for _ in range(size)]
+        return [] if size is None else [_default(base, profile) for _ in range(size)]
     if field_type == "time":
-        return time_msg(0.0, ros2)
+        return dict.fromkeys(profile.time_keys, 0)
     if field_type in _FLOATS:
         return 0.0
     if field_type in _INTS:
@@ -194,17 +152,12 @@ def _default(field_type: str, ros2: bool) -> Any:
         return False
     if field_type == "string":
         return ""
-    return default_message(field_type, ros2)
+    return default_message(field_type, profile)
 
 
-def default_message(type_name: str, ros2: bool) -> dict[str, Any]:
+def default_message(type_name: str, profile: Profile) -> dict[str, Any]:
     """A ``type_name`` message with every field at its default (zeros, empty, false)."""
-    return {name: _default(ftype, ros2) for name, ftype in _fields(type_name, ros2)}
-
-
-def yaw_quaternion(yaw_rad: float) -> dict[str, float]:
-    """The rotation by ``yaw`` about +z: q = (0, 0, sin(yaw/2), cos(yaw/2))."""
-    return {"x": 0.0, "y": 0.0, "z": math.sin(0.5 * yaw_rad), "w": math.cos(0.5 * yaw_rad)}
+    return {name: _default(ftype, profile) for name, ftype in _fields(type_name, profile)}
 
 
 def float32(value: float) -> float:
@@ -228,14 +181,14 @@ def jsonable(value: Any) -> Any:
 
 
 # ----- incoming messages (rosbridge's populate_instance) ---------------------------------------------
-def populate(value: Any, type_name: str, ros2: bool) -> dict[str, Any]:
+def populate(value: Any, type_name: str, profile: Profile) -> dict[str, Any]:
     """The full ``type_name`` message for a client's JSON ``value``; MessageError if it does not fit.
 
     Like rosbridge: unknown fields fail, ints are cast to float in float fields, other
     mismatches fail, absent fields keep their defaults. A given Header gets the current
     stamp unless the message sets one (the caller fills "now").
     """
-    return _populate_message(value, type_name, type_name, [], ros2)
+    return _populate_message(value, type_name, type_name, [], profile)
 
 
 def _mismatch(root: str, stack: list[str], expected: str, got: Any) -> MessageError:
@@ -245,19 +198,19 @@ def _mismatch(root: str, stack: list[str], expected: str, got: Any) -> MessageEr
     return MessageError(f"{root} message requires a {expected} for field {'.'.join(stack)}, but got a {found}")
 
 
-def _populate_message(value, type_name, root, stack, ros2) -> dict[str, Any]:
+def _populate_message(value, type_name, root, stack, profile) -> dict[str, Any]:
     if not isinstance(value, dict):
         raise _mismatch(root, stack, type_name, value)
-    fields = dict(_fields(type_name, ros2))
-    out = default_message(type_name, ros2)
+    fields = dict(_fields(type_name, profile))
+    out = default_message(type_name, profile)
     for name, item in value.items():
         if name not in fields:
             raise MessageError(f"Message type {root} does not have a field {'.'.join(stack + [name])}")
-        out[name] = _populate_field(item, fields[name], root, stack + [name], ros2)
+        out[name] = _populate_field(item, fields[name], root, stack + [name], profile)
     return out
 
 
-def _populate_field(value, field_type, root, stack, ros2):
+def _populate_field(value, field_type, root, stack, profile):
     array = _split_array(field_type)
     if array is not None:
         base, size = array
@@ -265,7 +218,7 @@ def _populate_field(value, field_type, root, stack, ros2):
             raise _mismatch(root, stack, field_type, value)
         if size is not None and len(value) != size:
             raise MessageError(f"{root} message requires {size} values for field {'.'.join(stack)}, but got {len(value)}")
-        return [_populate_field(v, base, root, stack, ros2) for v in value]
+        return [_populate_field(v, base, root, stack, profile) for v in value]
     if field_type == "time":
         if not isinstance(value, dict):
             raise _mismatch(root, stack, "time", value)
@@ -274,7 +227,7 @@ def _populate_field(value, field_type, root, stack, ros2):
         for part in (sec, nsec):
             if isinstance(part, bool) or not isinstance(part, int):
                 raise _mismatch(root, stack, "int32", part)
-        return {"sec": sec, "nanosec": nsec} if ros2 else {"secs": sec, "nsecs": nsec}
+        return dict(zip(profile.time_keys, (sec, nsec)))
     if field_type in _PRIMITIVES:
         # an int in a float field is what JSON gives for 1.0: accepted (bool is an int in Python, as in rosbridge)
         if field_type in _FLOATS and isinstance(value, int):
@@ -288,10 +241,10 @@ def _populate_field(value, field_type, root, stack, ros2):
         if field_type == "string" and isinstance(value, str):
             return value
         raise _mismatch(root, stack, field_type, value)
-    return _populate_message(value, field_type, root, stack, ros2)
+    return _populate_message(value, field_type, root, stack, profile)
 
 
-def populate_service_args(args: Any, service_type: str, ros2: bool) -> dict[str, Any]:
+def populate_service_args(args: Any, service_type: str, profile: Profile) -> dict[str, Any]:
     """The request of ``service_type`` from call_service ``args``: a dict, or a list in field order."""
     request_fields = SERVICES[service_type][0]
     if isinstance(args, list):
@@ -303,9 +256,9 @@ def populate_service_args(args: Any, service_type: str, ros2: bool) -> dict[str,
     if not isinstance(args, dict):
         raise MessageError(f"Expected a JSON object or list for the arguments of {service_type} but received a {type(args).__name__}")
     fields = dict(request_fields)
-    out = {name: _default(ftype, ros2) for name, ftype in request_fields}
+    out = {name: _default(ftype, profile) for name, ftype in request_fields}
     for name, item in args.items():
         if name not in fields:
             raise MessageError(f"Message type {service_type}Request does not have a field {name}")
-        out[name] = _populate_field(item, fields[name], f"{service_type}Request", [name], ros2)
+        out[name] = _populate_field(item, fields[name], f"{service_type}Request", [name], profile)
     return out
