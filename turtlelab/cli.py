@@ -53,16 +53,29 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 def _serve_arguments(parser: argparse.ArgumentParser) -> None:
-    from .sim.server import add_serve_arguments
+    from .ros.profiles import PROFILES
+    from .world import world_names
 
-    add_serve_arguments(parser)
+    parser.add_argument("--world", default="empty", help=f"a shipped world ({', '.join(world_names())}) or a .toml path")
+    parser.add_argument("--profile", default="humble", choices=sorted(PROFILES), help="the ROS distribution to imitate")
+    parser.add_argument("--host", default="127.0.0.1", help="address to listen on (0.0.0.0: every interface)")
+    parser.add_argument("--port", type=int, default=9090, help="WebSocket port (rosbridge's default: 9090)")
+    parser.add_argument("--seed", type=int, default=None, help="seed of the robot's noise")
+    parser.add_argument("--no-noise", action="store_true", help="a perfect robot: exact odometry and scans")
 
 
 @command("serve", "serve a simulated world as a virtual TurtleBot3 over rosbridge", _serve_arguments)
 def _serve(args: argparse.Namespace) -> int:
-    from .sim.server import serve_command
+    import logging
 
-    return serve_command(args)
+    from .sim.server import VirtualTurtleBot
+
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(message)s")
+    bot = VirtualTurtleBot(args.world, seed=args.seed, noise=not args.no_noise, profile=args.profile, host=args.host, port=args.port)
+    bot.start()
+    print(f"virtual TurtleBot3 ({args.profile}, world {bot.world.name}) on {bot.url}; Ctrl-C stops it", flush=True)
+    bot.serve_forever()
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:

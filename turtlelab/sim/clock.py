@@ -1,0 +1,68 @@
+"""The virtual robot's clock: simulated time paced by the wall clock, and each topic on its rate.
+
+:func:`run_in_real_time` advances simulated time in steps of ``tick_s`` so that it keeps up
+with the wall clock (times ``real_time_factor``). A server that fell more than
+``MAX_CATCH_UP_S`` behind (a starved CPU) does not replay every step: time jumps in one
+long step, and the topics' schedules (:class:`Rates`) skip to the next period after it.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import math
+from collections.abc import Callable
+
+__all__ = ["Rates", "run_in_real_time", "MAX_CATCH_UP_S"]
+
+MAX_CATCH_UP_S = 0.5  # if the loop fell further behind than this, time jumps instead of replaying
+
+
+class Rates:
+    """When each topic is due next, on the grid of its period: stamps evenly spaced, also after time jumped."""
+
+    def __init__(self):
+        self._next_due_s: dict[str, float] = {}
+
+    def due(self, topic: str, rate_hz: float, now_s: float) -> bool:
+        """True once per period ``1 / rate_hz`` of simulated time ``now_s``."""
+        period_s = 1.0 / rate_hz
+        if now_s + 1e-9 < self._next_due_s.get(topic, period_s):
+            return False
+        # the next multiple of the period after now
+        self._next_due_s[topic] = next_multiple(now_s, period_s)
+        return True
+
+    def clear(self) -> None:
+        self._next_due_s.clear()
+
+
+def next_multiple(t_s: float, period_s: float) -> float:
+    """The first multiple of ``period_s`` after ``t_s`` (a multiple itself counts as passed)."""
+    return (math.floor(t_s / period_s + 1e-9) + 1) * period_s
+
+
+async def run_in_real_time(
+    step: Callable[[float], None],
+    tick_s: float,
+    real_time_factor: float = 1.0,
+    on_jump: Callable[[float], None] = lambda behind_s: None,
+) -> None:
+    """Call ``step(dt_s)`` for ever, keeping simulated time with the wall clock; cancel the task to stop.
+
+    After tick k the wall clock should read ``start + k tick / real_time_factor``; the loop
+    sleeps until then. ``on_jump(behind_s)`` is told when time jumps.
+    """
+    loop = asyncio.get_running_loop()
+    wall_start_s, ticks_done = loop.time(), 0
+    while True:
+        due = int((loop.time() - wall_start_s) * real_time_factor / tick_s)
+        behind_s = (due - ticks_done) * tick_s
+        if behind_s > MAX_CATCH_UP_S:
+            on_jump(behind_s)
+            step(behind_s - tick_s)
+            ticks_done = due - 1
+        while ticks_done < due:
+            step(tick_s)
+            ticks_done += 1
+        next_wall_s = wall_start_s + (ticks_done + 1) * tick_s / real_time_factor
+        await asyncio.sleep(max(0.0, next_wall_s - loop.time()))
