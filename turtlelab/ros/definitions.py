@@ -231,7 +231,10 @@ def _populate_field(value, field_type, root, stack, profile):
     if field_type in _PRIMITIVES:
         # an int in a float field is what JSON gives for 1.0: accepted (bool is an int in Python, as in rosbridge)
         if field_type in _FLOATS and isinstance(value, int):
-            return float(value)
+            try:
+                return float(value)
+            except OverflowError:  # an integer beyond any float, such as 10**400
+                raise MessageError(f"{root} message requires a {field_type} for field {'.'.join(stack)}, but got an integer of {value.bit_length()} bits") from None
         if field_type in _FLOATS and isinstance(value, float):
             return value
         if field_type in _INTS and isinstance(value, int) and not isinstance(value, bool):

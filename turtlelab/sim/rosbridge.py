@@ -3,9 +3,10 @@
 Messages are JSON objects in WebSocket text frames; ``op`` says what each one is. This
 module follows the reference server (rosbridge_suite) where a client can tell:
 
-* a frame that is not valid JSON is kept in a buffer, and the first complete JSON object
-  with an ``op`` found in the buffer later is processed (the garbage before it is dropped);
-  several objects in one frame are all processed;
+* a frame that is not valid JSON is kept until it completes, and dropped if a complete
+  message arrives first (:mod:`turtlelab.sim.framing`: incremental and bounded; a client
+  that keeps sending an unfinished value is disconnected); several objects in one frame
+  are all processed; a message nested too deeply is dropped, the connection kept;
 * a message without ``op``, an unknown ``op`` (``status``, ``set_level`` and ``auth``
   included), a missing or mistyped argument, an unknown field or a wrongly typed value in
   a ``msg``: logged on the server and dropped. Nothing is sent back (the reference sends
@@ -19,10 +20,14 @@ module follows the reference server (rosbridge_suite) where a client can tell:
   advertised is an error ("Cannot infer topic type"); a type that conflicts with the
   topic's is an error; a given ``header`` without ``stamp`` is stamped now;
 * NaN and +-inf in outgoing messages are JSON ``null``;
-* relative names resolve in the root namespace (roslib asks for ``rosapi/topic_type``).
+* relative names resolve in the root namespace (roslib asks for ``rosapi/topic_type``);
+* every bad message costs one log line saying what was wrong, with the client's own text
+  escaped (a newline in a topic name cannot forge a second line), and never a traceback.
 
 Not implemented (logged as unsupported): ``compression`` other than "none" and
-``fragment_size`` on outgoing messages. Incoming ``fragment`` messages are reassembled.
+``fragment_size`` on outgoing messages. Incoming ``fragment`` messages are reassembled,
+within limits per client and in total, and forgotten ``FRAGMENT_TIMEOUT_S`` after their
+last part.
 Only the message types in :mod:`turtlelab.ros.definitions` are known, as a ROS machine knows
 only the packages it has installed.
 """
@@ -42,11 +47,25 @@ from ..errors import MessageError
 from ..ros.definitions import MESSAGES, SERVICES, jsonable, populate, populate_service_args
 from ..ros.messages import stamp_message
 from ..ros.profiles import Profile
+from .framing import Framer, InputTooLong, Problem, excerpt
 
-__all__ = ["Graph", "Session", "MAX_BUFFER_CHARS", "resolve_name", "encode"]
+__all__ = ["Graph", "Session", "resolve_name", "encode", "one_line", "InputTooLong"]
 
-MAX_BUFFER_CHARS = 1 << 20  # unparsable input beyond this is dropped rather than kept
-_DECODER = json.JSONDecoder()
+FRAGMENT_CHARS_PER_CLIENT = 8 << 20  # characters of unfinished fragmented messages one client may hold
+FRAGMENT_CHARS_TOTAL = 32 << 20  # ... and all clients together
+FRAGMENT_TIMEOUT_S = 10.0  # an unfinished fragmented message is forgotten this long after its last part
+_FRAGMENT_PART_OVERHEAD = 64  # what one part costs beyond its characters (so a million empty parts count too)
+_MAX_LOG_LINE_CHARS = 1000
+_MAX_INT = 2**63  # integer arguments (throttle_rate, queue_length, ...) must fit 64 bits
+
+# the client's text goes into log lines escaped: no control character or line separator survives
+_ESCAPES = {i: f"\\x{i:02x}" for i in (*range(32), 0x7F, 0x85)}
+_ESCAPES.update({ord("\n"): "\\n", ord("\r"): "\\r", ord("\t"): "\\t", 0x2028: "\\u2028", 0x2029: "\\u2029"})
+
+
+def one_line(text: str) -> str:
+    """``text`` with newlines and other control characters escaped: one log line, whatever a client sent."""
+    return text.translate(_ESCAPES)
 
 
 def resolve_name(name: str) -> str:
@@ -95,6 +114,7 @@ class Graph:
         self.sessions: set[Session] = set()
         self._call_ids = itertools.count(1)
         self.pending_calls: dict[str, tuple[Session, Any, str]] = {}
+        self.fragment_chars = 0  # held by every session's unfinished fragmented messages
         self.add_service("/rosapi/topics", "rosapi/Topics", self._rosapi_topics)
         self.add_service("/rosapi/topic_type", "rosapi/TopicType", self._rosapi_topic_type)
         self.add_service("/rosapi/services", "rosapi/Services", self._rosapi_services)
@@ -203,7 +223,9 @@ def _check_fields(msg: dict, required: tuple[tuple[str, type | tuple], ...], opt
             kinds = types if isinstance(types, tuple) else (types,)
             if not isinstance(value, kinds) or (isinstance(value, bool) and bool not in kinds):
                 names = ", ".join(k.__name__ for k in kinds)
-                raise MessageError(f"Expected field {name} to be one of ({names}). Invalid value: {value!r}")
+                raise MessageError(f"Expected field {name} to be one of ({names}). Invalid value: {excerpt(repr(value))}")
+            if isinstance(value, int) and not isinstance(value, bool) and not -_MAX_INT <= value < _MAX_INT:
+                raise MessageError(f"Expected field {name} to be an integer of at most 64 bits, got one of {value.bit_length()} bits")
 
 
 class Session:
@@ -214,8 +236,10 @@ class Session:
         self.client_id = client_id
         self._send = send
         self.closed = False
-        self._buffer = ""
-        self._fragments: dict[Any, dict[int, str]] = {}
+        self._framer = Framer()
+        self._fragments: dict[Any, _Assembly] = {}
+        self._fragment_chars = 0
+        self._expiry_scheduled = False
         self.ops: dict[str, Callable[[dict], None]] = {
             "advertise": self.advertise,
             "unadvertise": self.unadvertise,
@@ -236,65 +260,46 @@ class Session:
             self._send(text)
 
     def log(self, level: int, message: str, mid: Any = None) -> None:
-        prefix = f"[Client {self.client_id}]" + (f" [id: {mid}]" if mid is not None else "")
-        self.graph.logger.log(level, "%s %s", prefix, message)
+        """One line in the server's log about this client; whatever the client wrote in it stays on that line."""
+        prefix = f"[Client {self.client_id}]" + (f" [id: {str(mid)[:80]}]" if mid is not None else "")
+        line = one_line(f"{prefix} {message}")
+        if len(line) > _MAX_LOG_LINE_CHARS:  # a client's 5,000-character topic name does not fill the log
+            line = f"{line[:_MAX_LOG_LINE_CHARS]}... (+{len(line) - _MAX_LOG_LINE_CHARS} characters)"
+        self.graph.logger.log(level, "%s", line)
 
     def incoming(self, text: str) -> None:
-        """Process one frame from the client: zero, one or several protocol messages."""
-        self._buffer += text
-        while self._buffer.strip():
-            message = self._next_message()
-            if message is None:
-                if len(self._buffer) > MAX_BUFFER_CHARS:
-                    self.log(logging.ERROR, f"dropped {len(self._buffer)} characters of input that is not JSON")
-                    self._buffer = ""
-                return
-            self.dispatch(message)
-        self._buffer = ""
+        """Process one frame from the client: zero, one or several protocol messages.
 
-    def _next_message(self) -> Any:
-        """The next JSON message in the buffer, or None when none is complete yet."""
-        try:
-            message = json.loads(self._buffer)
-        except ValueError:
-            pass
-        else:
-            self._buffer = ""
-            return message
-        start = self._buffer.find("{")
-        while start >= 0:
-            try:
-                message, end = _DECODER.raw_decode(self._buffer, start)
-            except ValueError:
-                pass
+        Raises :class:`InputTooLong` when the client keeps an unfinished value beyond the
+        framer's limit: the server then closes the connection.
+        """
+        for item in self._framer.feed(text):
+            if isinstance(item, Problem):
+                self.log(logging.ERROR, item.text)
             else:
-                if isinstance(message, dict) and "op" in message:
-                    skipped = self._buffer[:start]
-                    if skipped.strip():
-                        self.log(logging.ERROR, f"dropped input that is not JSON: {skipped[:200]!r}")
-                    self._buffer = self._buffer[end:]
-                    return message
-            start = self._buffer.find("{", start + 1)
-        self.log(logging.WARNING, f"input is not (yet) valid JSON, kept until more arrives: {self._buffer[:200]!r}")
-        return None
+                self.dispatch(item)
 
     def dispatch(self, message: Any) -> None:
         if not isinstance(message, dict) or "op" not in message:
             mid = message.get("id") if isinstance(message, dict) else None
-            self.log(logging.ERROR, f"Received a message without an op. All messages require 'op' field with value one of: {list(self.ops)}. Original message was: {str(message)[:200]}", mid)
+            mid = mid if _is_id(mid) else None
+            self.log(logging.ERROR, f"Received a message without an op. All messages require 'op' field with value one of: {list(self.ops)}. Original message was: {excerpt(json.dumps(message), 200)}", mid)
             return
         op, mid = message["op"], message.get("id")
+        if not _is_id(mid):
+            self.log(logging.ERROR, f"{str(op)[:40]}: Expected field id to be one of (str, int, float). Invalid value: {excerpt(json.dumps(mid))}")
+            return
         handler = self.ops.get(op) if isinstance(op, str) else None
         if handler is None:
-            self.log(logging.ERROR, f"Unknown operation: {op}.  Allowed operations: {list(self.ops)}", mid)
+            self.log(logging.ERROR, f"Unknown operation: {str(op)[:80]}.  Allowed operations: {list(self.ops)}", mid)
             return
         try:
             handler(message)
         except MessageError as error:
             self.log(logging.ERROR, f"{op}: {error}", mid)
-        except Exception as error:  # a bug of ours must not end the connection either
-            self.graph.logger.exception("[Client %s] %s failed", self.client_id, op)
-            self.log(logging.ERROR, f"{op}: {type(error).__name__}: {error}", mid)
+        except Exception as error:  # a bug of ours: one line, and the traceback only for debugging
+            self.graph.logger.debug("[Client %s] %s failed", self.client_id, op, exc_info=True)
+            self.log(logging.ERROR, f"{op}: dropped, {type(error).__name__}: {excerpt(str(error), 200)}", mid)
 
     def close(self) -> None:
         """The client is gone: drop its subscriptions, publishers and services."""
@@ -302,6 +307,7 @@ class Session:
             return
         self.closed = True
         graph = self.graph
+        self._drop_fragments(list(self._fragments))
         for topic in list(graph.topics.values()):
             topic.subscribers.pop(self, None)
             topic.publishers.discard(self)
@@ -464,17 +470,87 @@ class Session:
         caller.send(encode(reply))
 
     def fragment(self, msg: dict) -> None:
+        """One part of a large message; the whole is processed when its last part arrives.
+
+        Unfinished messages are bounded: ``FRAGMENT_CHARS_PER_CLIENT`` per client and
+        ``FRAGMENT_CHARS_TOTAL`` for all together (a part that would pass either drops its
+        message), and each is forgotten ``FRAGMENT_TIMEOUT_S`` after its last part.
+        """
         _check_fields(msg, (("id", (str, int)), ("data", str), ("num", int), ("total", int)))
-        total, num = msg["total"], msg["num"]
+        fid, total, num, data = msg["id"], msg["total"], msg["num"], msg["data"]
         if not 0 <= num < total:
             raise MessageError(f"fragment num {num} is outside 0..{total - 1}")
-        parts = self._fragments.setdefault(msg["id"], {})
-        parts[num] = msg["data"]
-        if len(parts) == total:
-            del self._fragments[msg["id"]]
-            text = "".join(parts[i] for i in range(total))
-            try:
-                message = json.loads(text)
-            except ValueError:
-                raise MessageError(f"the {total} fragments of {msg['id']!r} do not join into JSON") from None
-            self.dispatch(message)
+        assembly = self._fragments.get(fid)
+        if assembly is not None and assembly.total != total:
+            self._drop_fragments([fid])
+            raise MessageError(f"fragment {num} of {excerpt(str(fid), 40)} says total {total}, its earlier parts {assembly.total}; the message is dropped")
+        if assembly is None:
+            assembly = self._fragments[fid] = _Assembly(total)
+        cost = len(data) + _FRAGMENT_PART_OVERHEAD - assembly.cost_of(num)
+        for held, limit, whose in ((self._fragment_chars, FRAGMENT_CHARS_PER_CLIENT, "this client"), (self.graph.fragment_chars, FRAGMENT_CHARS_TOTAL, "all clients")):
+            if held + cost > limit:
+                self._drop_fragments([fid])
+                raise MessageError(
+                    f"fragment {num} of {excerpt(str(fid), 40)} would hold more than {limit} characters of unfinished fragments "
+                    f"for {whose}; the message is dropped"
+                )
+        assembly.parts[num] = data
+        assembly.last_s = time.monotonic()
+        self._fragment_chars += cost
+        self.graph.fragment_chars += cost
+        self._schedule_expiry()
+        if len(assembly.parts) < total:
+            return
+        self._drop_fragments([fid])
+        text = "".join(assembly.parts[i] for i in range(total))
+        message = self._framer.parse_one(text)
+        if isinstance(message, Problem):
+            raise MessageError(f"the {total} fragments of {excerpt(str(fid), 40)} do not join into a message: {message.text}")
+        self.dispatch(message)
+
+    def _drop_fragments(self, ids) -> None:
+        for fid in ids:
+            assembly = self._fragments.pop(fid, None)
+            if assembly is not None:
+                cost = assembly.cost()
+                self._fragment_chars -= cost
+                self.graph.fragment_chars -= cost
+
+    def _schedule_expiry(self) -> None:
+        if not self._expiry_scheduled:
+            self._expiry_scheduled = True
+            self.graph.call_later(FRAGMENT_TIMEOUT_S, self._expire_fragments)
+
+    def _expire_fragments(self) -> None:
+        self._expiry_scheduled = False
+        if self.closed:
+            return
+        now = time.monotonic()
+        stale = [fid for fid, assembly in self._fragments.items() if now - assembly.last_s >= FRAGMENT_TIMEOUT_S]
+        for fid in stale:
+            assembly = self._fragments[fid]
+            self.log(logging.ERROR, f"fragment: dropped {excerpt(str(fid), 40)}, {len(assembly.parts)} of {assembly.total} parts, no part for {FRAGMENT_TIMEOUT_S:g} s")
+        self._drop_fragments(stale)
+        if self._fragments:
+            self._schedule_expiry()
+
+
+class _Assembly:
+    """The parts of one fragmented message received so far."""
+
+    def __init__(self, total: int):
+        self.total = total
+        self.parts: dict[int, str] = {}
+        self.last_s = time.monotonic()
+
+    def cost_of(self, num: int) -> int:
+        part = self.parts.get(num)
+        return 0 if part is None else len(part) + _FRAGMENT_PART_OVERHEAD
+
+    def cost(self) -> int:
+        return sum(len(part) + _FRAGMENT_PART_OVERHEAD for part in self.parts.values())
+
+
+def _is_id(value: Any) -> bool:
+    """A message id the server can echo and key on: a JSON string or number (or none)."""
+    return value is None or isinstance(value, (str, int, float))

@@ -38,12 +38,13 @@ from ..errors import ConfigError, MissingExtraError
 from ..ros.profiles import Profile, profile_named
 from .clock import run_in_real_time
 from .node import PUBLISHED_TOPICS, TurtleBotNode
-from .rosbridge import Graph, Session
+from .rosbridge import Graph, InputTooLong, Session
 
 __all__ = ["VirtualTurtleBot", "DEFAULT_PORT"]
 
 DEFAULT_PORT = 9090
 _CLIENT_QUEUE_FRAMES = 1000  # frames waiting for a slow client; the oldest is dropped beyond
+_CLOSE_GRACE_S = 0.5  # stopping: how long clients get to answer the close handshake before they are cut off
 _SERVER_IDS = itertools.count(1)
 
 
@@ -172,7 +173,11 @@ class VirtualTurtleBot:
         return self
 
     def stop(self, timeout_s: float = 5.0) -> None:
-        """Close every connection and stop the server. Idempotent."""
+        """Close every connection and stop the server. Idempotent.
+
+        Clients get ``_CLOSE_GRACE_S`` to answer the close handshake; one that does not (a
+        frozen peer) is cut off, so stopping never waits on a client.
+        """
         thread, loop = self._thread, self._loop
         if thread is None:
             return
@@ -195,15 +200,18 @@ class VirtualTurtleBot:
         return False
 
     def serve_forever(self) -> None:
-        """Serve in the foreground until Ctrl-C (the ``turtlelab serve`` command)."""
-        self.start()
+        """Serve in the foreground until Ctrl-C (the ``turtlelab serve`` command); Ctrl-C ends it quietly."""
         try:
+            self.start()
             while self.running:
                 time.sleep(0.2)
         except KeyboardInterrupt:
             pass
         finally:
-            self.stop()
+            try:
+                self.stop()
+            except KeyboardInterrupt:  # a second Ctrl-C while stopping: the thread is a daemon, let it go
+                pass
 
     # ----- the server thread ------------------------------------------------------------------------------------
     def _thread_main(self) -> None:
@@ -224,7 +232,7 @@ class VirtualTurtleBot:
         self._loop = loop
         self._stop_event = asyncio.Event()
         self._graph = self._build_graph(loop)
-        async with serve(self._handle_client, self.host, self._requested_port, max_size=16 * 2**20) as server:
+        async with serve(self._handle_client, self.host, self._requested_port, max_size=16 * 2**20, close_timeout=_CLOSE_GRACE_S) as server:
             self._port = server.sockets[0].getsockname()[1]
             self._node.epoch_s = time.time() - self._node.sim_s
             clock = asyncio.create_task(run_in_real_time(self._step, self.profile.tick_s, self.real_time_factor, self._on_jump))
@@ -240,6 +248,27 @@ class VirtualTurtleBot:
                     pass
                 for session in list(self._graph.sessions):
                     session.close()
+                await self._close_connections(server)
+
+    async def _close_connections(self, server) -> None:
+        """Close every connection; cut off, after ``_CLOSE_GRACE_S``, any client that does not answer."""
+        server.close()
+        try:
+            await asyncio.wait_for(server.wait_closed(), _CLOSE_GRACE_S)
+            return
+        except asyncio.TimeoutError:
+            pass
+        stuck = list(server.all_connections)
+        if stuck:
+            self.logger.warning("stopping: %d client(s) did not answer the close handshake within %g s; cut off", len(stuck), _CLOSE_GRACE_S)
+        for connection in stuck:
+            connection.transport.abort()
+        for task in list(server.handler_tasks):  # connections still in their opening handshake
+            task.cancel()
+        try:
+            await asyncio.wait_for(server.wait_closed(), _CLOSE_GRACE_S)
+        except (asyncio.TimeoutError, asyncio.CancelledError):
+            pass
 
     async def _handle_client(self, websocket) -> None:
         from websockets.exceptions import ConnectionClosed
@@ -267,7 +296,15 @@ class VirtualTurtleBot:
                     except UnicodeDecodeError:
                         session.log(logging.ERROR, "dropped a binary frame that is not UTF-8 text (BSON/CBOR are not supported)")
                         continue
-                session.incoming(frame)
+                try:
+                    session.incoming(frame)
+                except InputTooLong as error:
+                    session.log(logging.ERROR, f"closing the connection: {error}")
+                    await websocket.close(1009, "unfinished JSON too long")
+                    break
+                # frames already received do not make the loop wait: let the other clients and the clock
+                # have their turn, or one client sending as fast as it can keeps everyone else waiting
+                await asyncio.sleep(0)
         except ConnectionClosed:
             pass
         finally:
