@@ -3,6 +3,8 @@
     python benchmarks/bench_ros_safety.py
 
 Each line: the median of N trials in wall time, the target it should meet, and the ratio.
+``stalled_client()`` adds the server's side: a client streaming unterminated JSON, and a
+frozen client at ``stop()``.
 Everything runs on 127.0.0.1, so network latency is near zero: on Wi-Fi add its round trip.
 """
 
@@ -67,5 +69,83 @@ def main() -> None:
         print(f"{name:45s} {median:11.3f} {targets[name]:11.3f} {median / targets[name]:7.2f}")
 
 
+def _frozen_peer(port: int):
+    """A raw socket that completes the WebSocket handshake, subscribes to /scan, and never reads or writes again."""
+    import base64
+    import os
+    import socket
+
+    sock = socket.create_connection(("127.0.0.1", port), timeout=5)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    key = base64.b64encode(os.urandom(16)).decode()
+    sock.sendall(f"GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+                 f"Sec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\n\r\n".encode())
+    response = b""
+    while b"\r\n\r\n" not in response:
+        response += sock.recv(1)
+    payload, mask = b'{"op": "subscribe", "topic": "/scan"}', os.urandom(4)
+    sock.sendall(bytes([0x81, 0x80 | len(payload)]) + mask + bytes(b ^ mask[i % 4] for i, b in enumerate(payload)))
+    return sock
+
+
+def stalled_client() -> None:
+    """A client streams 1,000 unterminated 600-character frames while another calls a service every 20 ms; then a frozen client."""
+    import json
+    import threading
+
+    from websockets.exceptions import ConnectionClosed
+    from websockets.sync.client import connect
+
+    rows = {"stalling client: 1,000 frames -> cut off": [], "well-behaved client meanwhile: longest wait": [],
+            "stop() with a frozen client": []}
+    for _ in range(TRIALS):
+        bot = VirtualTurtleBot(world="empty", port=0, seed=1).start()
+        waits, halt = [], threading.Event()
+
+        def watch():
+            with connect(bot.url) as ws:
+                while not halt.is_set():
+                    t0 = time.monotonic()
+                    ws.send(json.dumps({"op": "call_service", "service": "/rosapi/services", "id": "w"}))
+                    while json.loads(ws.recv(timeout=30)).get("id") != "w":
+                        pass
+                    waits.append(time.monotonic() - t0)
+                    time.sleep(0.02)
+
+        watcher = threading.Thread(target=watch, daemon=True)
+        watcher.start()
+        time.sleep(0.2)
+        t0 = time.monotonic()
+        with connect(bot.url) as attacker:
+            attacker.send('{"op": "publish", "topic": "/cmd_vel", "msg": "')
+            try:
+                for _ in range(1000):
+                    attacker.send("a" * 600)
+                attacker.recv(timeout=30)  # a server that keeps the client: whatever it needs to catch up
+            except (ConnectionClosed, TimeoutError):
+                pass
+        rows["stalling client: 1,000 frames -> cut off"].append(time.monotonic() - t0)
+        time.sleep(0.5)
+        halt.set()
+        watcher.join(30)
+        rows["well-behaved client meanwhile: longest wait"].append(max(waits))
+        frozen = _frozen_peer(bot.port)
+        time.sleep(1.0)
+        t0 = time.monotonic()
+        try:
+            bot.stop()
+        except RuntimeError:
+            pass
+        rows["stop() with a frozen client"].append(time.monotonic() - t0)
+        frozen.close()
+    targets = {"stalling client: 1,000 frames -> cut off": 1.0, "well-behaved client meanwhile: longest wait": 0.5,
+               "stop() with a frozen client": 1.0}
+    print(f"{'what':45s} {'median [s]':>11s} {'target [s]':>11s} {'ratio':>7s}")
+    for name, values in rows.items():
+        median = statistics.median(values)
+        print(f"{name:45s} {median:11.3f} {targets[name]:11.3f} {median / targets[name]:7.2f}")
+
+
 if __name__ == "__main__":
     main()
+    stalled_client()
