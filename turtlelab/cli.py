@@ -72,9 +72,12 @@ def _serve(args: argparse.Namespace) -> int:
 
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(message)s")
     bot = VirtualTurtleBot(args.world, seed=args.seed, noise=not args.no_noise, profile=args.profile, host=args.host, port=args.port)
-    bot.start()
-    print(f"virtual TurtleBot3 ({args.profile}, world {bot.world.name}) on {bot.url}; Ctrl-C stops it", flush=True)
-    bot.serve_forever()
+    try:
+        bot.start()
+        print(f"virtual TurtleBot3 ({args.profile}, world {bot.world.name}) on {bot.url}; Ctrl-C stops it", flush=True)
+        bot.serve_forever()  # returns on Ctrl-C, the server stopped
+    except KeyboardInterrupt:  # Ctrl-C while starting
+        bot.stop()
     return 0
 
 
