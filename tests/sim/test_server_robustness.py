@@ -34,7 +34,7 @@ pytest.importorskip("websockets")
 from test_server_protocol import TIMEOUT_S, Client, client, serve, sim_pose, wait_for, wait_sim  # noqa: E402,F401
 from websockets.exceptions import ConnectionClosed  # noqa: E402
 
-import turtlelab.sim.rosbridge as rosbridge  # noqa: E402
+import turtlelab.sim.fragments as fragments  # noqa: E402
 from turtlelab.sim.framing import MAX_PENDING_CHARS  # noqa: E402
 from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
 
@@ -167,14 +167,14 @@ def test_unfinished_fragments_are_capped_per_client_and_in_total(serve, caplog):
         tracemalloc.stop()
     for c in clients:
         c.close()
-    assert held < rosbridge.FRAGMENT_CHARS_TOTAL + 8_000_000, held
+    assert held < fragments.FRAGMENT_CHARS_TOTAL + 8_000_000, held
     refused = [e for e in error_lines(caplog) if "unfinished fragments" in e]
     assert any("for this client" in e for e in refused) and any("for all clients" in e for e in refused)
     assert_one_line_each_and_no_traceback(caplog)
 
 
 def test_an_unfinished_fragmented_message_expires(serve, client, caplog, monkeypatch):
-    monkeypatch.setattr(rosbridge, "FRAGMENT_TIMEOUT_S", 0.3)
+    monkeypatch.setattr(fragments, "FRAGMENT_TIMEOUT_S", 0.3)
     bot = serve("humble")
     c = client(bot)
     text = json.dumps({"op": "call_service", "service": "/rosapi/topic_type", "args": {"topic": "/imu"}, "id": "late"})

@@ -26,8 +26,8 @@ module follows the reference server (rosbridge_suite) where a client can tell:
 
 Not implemented (logged as unsupported): ``compression`` other than "none" and
 ``fragment_size`` on outgoing messages. Incoming ``fragment`` messages are reassembled,
-within limits per client and in total, and forgotten ``FRAGMENT_TIMEOUT_S`` after their
-last part.
+within limits per client and in total, and forgotten after a timeout
+(:mod:`turtlelab.sim.fragments`).
 Only the message types in :mod:`turtlelab.ros.definitions` are known, as a ROS machine knows
 only the packages it has installed.
 """
@@ -47,14 +47,11 @@ from ..errors import MessageError
 from ..ros.definitions import MESSAGES, SERVICES, jsonable, populate, populate_service_args
 from ..ros.messages import stamp_message
 from ..ros.profiles import Profile
+from .fragments import Budget, Reassembler
 from .framing import Framer, InputTooLong, Problem, excerpt
 
 __all__ = ["Graph", "Session", "resolve_name", "encode", "one_line", "InputTooLong"]
 
-FRAGMENT_CHARS_PER_CLIENT = 8 << 20  # characters of unfinished fragmented messages one client may hold
-FRAGMENT_CHARS_TOTAL = 32 << 20  # ... and all clients together
-FRAGMENT_TIMEOUT_S = 10.0  # an unfinished fragmented message is forgotten this long after its last part
-_FRAGMENT_PART_OVERHEAD = 64  # what one part costs beyond its characters (so a million empty parts count too)
 _MAX_LOG_LINE_CHARS = 1000
 _MAX_INT = 2**63  # integer arguments (throttle_rate, queue_length, ...) must fit 64 bits
 
@@ -114,7 +111,7 @@ class Graph:
         self.sessions: set[Session] = set()
         self._call_ids = itertools.count(1)
         self.pending_calls: dict[str, tuple[Session, Any, str]] = {}
-        self.fragment_chars = 0  # held by every session's unfinished fragmented messages
+        self.fragment_budget = Budget()  # shared by every session's unfinished fragmented messages
         self.add_service("/rosapi/topics", "rosapi/Topics", self._rosapi_topics)
         self.add_service("/rosapi/topic_type", "rosapi/TopicType", self._rosapi_topic_type)
         self.add_service("/rosapi/services", "rosapi/Services", self._rosapi_services)
@@ -237,9 +234,7 @@ class Session:
         self._send = send
         self.closed = False
         self._framer = Framer()
-        self._fragments: dict[Any, _Assembly] = {}
-        self._fragment_chars = 0
-        self._expiry_scheduled = False
+        self._fragments = Reassembler(graph.fragment_budget, graph.call_later, lambda text: self.log(logging.ERROR, text))
         self.ops: dict[str, Callable[[dict], None]] = {
             "advertise": self.advertise,
             "unadvertise": self.unadvertise,
@@ -307,7 +302,7 @@ class Session:
             return
         self.closed = True
         graph = self.graph
-        self._drop_fragments(list(self._fragments))
+        self._fragments.clear()
         for topic in list(graph.topics.values()):
             topic.subscribers.pop(self, None)
             topic.publishers.discard(self)
@@ -470,85 +465,15 @@ class Session:
         caller.send(encode(reply))
 
     def fragment(self, msg: dict) -> None:
-        """One part of a large message; the whole is processed when its last part arrives.
-
-        Unfinished messages are bounded: ``FRAGMENT_CHARS_PER_CLIENT`` per client and
-        ``FRAGMENT_CHARS_TOTAL`` for all together (a part that would pass either drops its
-        message), and each is forgotten ``FRAGMENT_TIMEOUT_S`` after its last part.
-        """
+        """One part of a large message; the whole is processed when its last part arrives (bounded: see fragments)."""
         _check_fields(msg, (("id", (str, int)), ("data", str), ("num", int), ("total", int)))
-        fid, total, num, data = msg["id"], msg["total"], msg["num"], msg["data"]
-        if not 0 <= num < total:
-            raise MessageError(f"fragment num {num} is outside 0..{total - 1}")
-        assembly = self._fragments.get(fid)
-        if assembly is not None and assembly.total != total:
-            self._drop_fragments([fid])
-            raise MessageError(f"fragment {num} of {excerpt(str(fid), 40)} says total {total}, its earlier parts {assembly.total}; the message is dropped")
-        if assembly is None:
-            assembly = self._fragments[fid] = _Assembly(total)
-        cost = len(data) + _FRAGMENT_PART_OVERHEAD - assembly.cost_of(num)
-        for held, limit, whose in ((self._fragment_chars, FRAGMENT_CHARS_PER_CLIENT, "this client"), (self.graph.fragment_chars, FRAGMENT_CHARS_TOTAL, "all clients")):
-            if held + cost > limit:
-                self._drop_fragments([fid])
-                raise MessageError(
-                    f"fragment {num} of {excerpt(str(fid), 40)} would hold more than {limit} characters of unfinished fragments "
-                    f"for {whose}; the message is dropped"
-                )
-        assembly.parts[num] = data
-        assembly.last_s = time.monotonic()
-        self._fragment_chars += cost
-        self.graph.fragment_chars += cost
-        self._schedule_expiry()
-        if len(assembly.parts) < total:
+        text = self._fragments.add(msg["id"], msg["num"], msg["total"], msg["data"])
+        if text is None:
             return
-        self._drop_fragments([fid])
-        text = "".join(assembly.parts[i] for i in range(total))
         message = self._framer.parse_one(text)
         if isinstance(message, Problem):
-            raise MessageError(f"the {total} fragments of {excerpt(str(fid), 40)} do not join into a message: {message.text}")
+            raise MessageError(f"the {msg['total']} fragments of {excerpt(str(msg['id']), 40)} do not join into a message: {message.text}")
         self.dispatch(message)
-
-    def _drop_fragments(self, ids) -> None:
-        for fid in ids:
-            assembly = self._fragments.pop(fid, None)
-            if assembly is not None:
-                cost = assembly.cost()
-                self._fragment_chars -= cost
-                self.graph.fragment_chars -= cost
-
-    def _schedule_expiry(self) -> None:
-        if not self._expiry_scheduled:
-            self._expiry_scheduled = True
-            self.graph.call_later(FRAGMENT_TIMEOUT_S, self._expire_fragments)
-
-    def _expire_fragments(self) -> None:
-        self._expiry_scheduled = False
-        if self.closed:
-            return
-        now = time.monotonic()
-        stale = [fid for fid, assembly in self._fragments.items() if now - assembly.last_s >= FRAGMENT_TIMEOUT_S]
-        for fid in stale:
-            assembly = self._fragments[fid]
-            self.log(logging.ERROR, f"fragment: dropped {excerpt(str(fid), 40)}, {len(assembly.parts)} of {assembly.total} parts, no part for {FRAGMENT_TIMEOUT_S:g} s")
-        self._drop_fragments(stale)
-        if self._fragments:
-            self._schedule_expiry()
-
-
-class _Assembly:
-    """The parts of one fragmented message received so far."""
-
-    def __init__(self, total: int):
-        self.total = total
-        self.parts: dict[int, str] = {}
-        self.last_s = time.monotonic()
-
-    def cost_of(self, num: int) -> int:
-        part = self.parts.get(num)
-        return 0 if part is None else len(part) + _FRAGMENT_PART_OVERHEAD
-
-    def cost(self) -> int:
-        return sum(len(part) + _FRAGMENT_PART_OVERHEAD for part in self.parts.values())
 
 
 def _is_id(value: Any) -> bool:
