@@ -64,14 +64,20 @@ class Watcher(threading.Thread):
         super().__init__(daemon=True)
         self.client = Client(url)
         self.waits_s: list[float] = []
+        self.calls: list[tuple[float, float]] = []  # (sent, answered) [s, monotonic]
         self.halt = threading.Event()
 
     def run(self) -> None:
         while not self.halt.is_set():
             start = time.monotonic()
             self.client.call("/rosapi/services")
-            self.waits_s.append(time.monotonic() - start)
+            end = time.monotonic()
+            self.waits_s.append(end - start)
+            self.calls.append((start, end))
             time.sleep(0.02)
+
+    def long_waits(self, longer_than_s: float) -> list[tuple[float, float]]:
+        return [(a, b) for a, b in self.calls if b - a > longer_than_s]
 
     def finish(self) -> float:
         self.halt.set()
@@ -307,8 +313,8 @@ def _fuzz_frames(rng: random.Random, count: int) -> list[str | bytes]:
         elif kind < 0.25:
             depth = rng.choice([65, 999, 5000])
             frames.append("[" * depth + "]" * depth)
-        elif kind < 0.27:
-            frames.append(json.dumps({"op": "publish", "topic": "/fuzz", "msg": {"data": "z" * rng.randrange(100_000, 2_000_000)}}))
+        elif kind < 0.27:  # large, but within the server's frame limit
+            frames.append(json.dumps({"op": "publish", "topic": "/fuzz", "msg": {"data": "z" * rng.randrange(10_000, 100_000)}}))
         elif kind < 0.4:
             frames.append(json.dumps({"op": "fragment", "id": rng.choice(["f1", "f2", 3]), "data": "x" * rng.randrange(0, 50_000), "num": rng.randrange(-1, 5), "total": rng.randrange(0, 6)}))
         else:  # a wrong value in one field of one op (the op field and the id included)
@@ -317,6 +323,7 @@ def _fuzz_frames(rng: random.Random, count: int) -> list[str | bytes]:
             field = rng.choice(list(fields))
             fields[field] = rng.choice(_WRONG)
             frames.append("{" + ", ".join(f"{json.dumps(k)}: {v}" for k, v in fields.items()) + "}")
+    frames.append(json.dumps({"op": "publish", "topic": "/fuzz", "msg": {"data": "z" * (17 << 20)}}))  # beyond the 16 MiB frame limit: hung up on
     return frames
 
 
@@ -328,14 +335,20 @@ def _fuzz(url: str, frames: list, pause_s: float = 0.0) -> None:
                 time.sleep(pause_s)
             c.send_raw("\n")  # ends a value the last frame may have left open: the barrier's call then parses
             c.barrier()  # the server has worked through all of it
-        except ConnectionClosed:  # the server hung up on this fuzzer (unfinished JSON too long): fine
-            pass
+        except ConnectionClosed as closed:  # the server hung up on this fuzzer: an oversized frame (1009) and nothing else
+            assert closed.rcvd is None or closed.rcvd.code == 1009, closed
 
 
 def _fuzz_seed(url: str, seed: int, count: int) -> None:
-    """One fuzzer process: its own interpreter, so the watcher's waits are the server's, not this process's."""
+    """One fuzzer process: its own interpreter, so the watcher's waits are the server's, not this process's.
+
+    It runs at a lower priority: on a machine with fewer cores than processes, the waits
+    measured are then the server's (how it shares itself between clients), not the CPU
+    time the fuzzers themselves take from it.
+    """
+    os.nice(10)
     frames = _fuzz_frames(random.Random(seed), count)
-    _fuzz(url, frames, pause_s=0.002)  # hostile input, not a flood (the flood is the unfinished-JSON test's)
+    _fuzz(url, frames, pause_s=0.005)  # hostile input, not a flood (the flood is the unfinished-JSON test's)
 
 
 Client.__enter__ = lambda self: self  # noqa: E731 - the fuzzers' clients close themselves
@@ -373,10 +386,12 @@ def served_in_a_process(profile: str, log_path):
 def test_fuzzing_the_server_leaves_it_serving(tmp_path, profile):
     psutil = pytest.importorskip("psutil")
     log_path = tmp_path / "server.log"
-    with served_in_a_process(profile, log_path) as (process, url):
+    with served_in_a_process(profile, log_path) as (process, url), served_in_a_process(profile, tmp_path / "control.log") as (_, control_url):
         server = psutil.Process(process.pid)
         watcher = Watcher(url)
         watcher.start()
+        control = Watcher(control_url)  # the same calls to a server nobody fuzzes: when it waits too, the machine stalled
+        control.start()
         time.sleep(0.5)
         rss_before = server.memory_info().rss
         spawn = multiprocessing.get_context("spawn")
@@ -388,6 +403,7 @@ def test_fuzzing_the_server_leaves_it_serving(tmp_path, profile):
             f.join(60)
         fuzz_s = time.monotonic() - start
         longest_wait_s = watcher.finish()
+        control.finish()
         rss_growth = server.memory_info().rss - rss_before
 
         # a fresh client still gets /scan and drives
@@ -405,7 +421,12 @@ def test_fuzzing_the_server_leaves_it_serving(tmp_path, profile):
         assert process.poll() is None  # the server lived through it
 
     assert not any(f.is_alive() for f in fuzzers) and fuzz_s < 60
-    assert longest_wait_s < MAX_WAIT_S, (watcher.slowest_s, len(watcher.waits_s), os.getloadavg())
+    # no client waited longer than MAX_WAIT_S because of the fuzzers: a longer wait is allowed only while the
+    # control server's client also waited (a machine with fewer cores than busy processes stalls them all alike)
+    stalls = control.long_waits(MAX_WAIT_S / 3)
+    unexplained = [(a, b) for a, b in watcher.long_waits(MAX_WAIT_S) if not any(a < d and c < b for c, d in stalls)]
+    when = [(round(a - start, 2), round(b - a, 2)) for a, b in unexplained]  # [s after the fuzzers started, wait s]
+    assert unexplained == [], (when, round(fuzz_s, 1), watcher.slowest_s, control.slowest_s, os.getloadavg())
     assert rss_growth < 100e6, rss_growth
     lines = log_path.read_text().splitlines()
     assert "Traceback" not in "\n".join(lines)

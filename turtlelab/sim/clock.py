@@ -50,7 +50,8 @@ async def run_in_real_time(
     """Call ``step(dt_s)`` for ever, keeping simulated time with the wall clock; cancel the task to stop.
 
     After tick k the wall clock should read ``start + k tick / real_time_factor``; the loop
-    sleeps until then. ``on_jump(behind_s)`` is told when time jumps.
+    sleeps until then; while it catches up, it lets the loop's other tasks (the clients)
+    run between steps. ``on_jump(behind_s)`` is told when time jumps.
     """
     loop = asyncio.get_running_loop()
     wall_start_s, ticks_done = loop.time(), 0
@@ -64,5 +65,7 @@ async def run_in_real_time(
         while ticks_done < due:
             step(tick_s)
             ticks_done += 1
+            if ticks_done < due:
+                await asyncio.sleep(0)  # catching up: the clients get their turn between steps
         next_wall_s = wall_start_s + (ticks_done + 1) * tick_s / real_time_factor
         await asyncio.sleep(max(0.0, next_wall_s - loop.time()))
