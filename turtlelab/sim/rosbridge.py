@@ -3,9 +3,10 @@
 Messages are JSON objects in WebSocket text frames; ``op`` says what each one is. This
 module follows the reference server (rosbridge_suite) where a client can tell:
 
-* a frame that is not valid JSON is kept in a buffer, and the first complete JSON object
-  with an ``op`` found in the buffer later is processed (the garbage before it is dropped);
-  several objects in one frame are all processed;
+* a frame that is not valid JSON is kept until it completes, and dropped if a complete
+  message arrives first (:mod:`turtlelab.sim.framing`: incremental and bounded; a client
+  that keeps sending an unfinished value is disconnected); several objects in one frame
+  are all processed; a message nested too deeply is dropped, the connection kept;
 * a message without ``op``, an unknown ``op`` (``status``, ``set_level`` and ``auth``
   included), a missing or mistyped argument, an unknown field or a wrongly typed value in
   a ``msg``: logged on the server and dropped. Nothing is sent back (the reference sends
@@ -19,11 +20,15 @@ module follows the reference server (rosbridge_suite) where a client can tell:
   advertised is an error ("Cannot infer topic type"); a type that conflicts with the
   topic's is an error; a given ``header`` without ``stamp`` is stamped now;
 * NaN and +-inf in outgoing messages are JSON ``null``;
-* relative names resolve in the root namespace (roslib asks for ``rosapi/topic_type``).
+* relative names resolve in the root namespace (roslib asks for ``rosapi/topic_type``);
+* every bad message costs one log line saying what was wrong, with the client's own text
+  escaped (a newline in a topic name cannot forge a second line), and never a traceback.
 
 Not implemented (logged as unsupported): ``compression`` other than "none" and
-``fragment_size`` on outgoing messages. Incoming ``fragment`` messages are reassembled.
-Only the message types in :mod:`turtlelab.sim.messages` are known, as a ROS machine knows
+``fragment_size`` on outgoing messages. Incoming ``fragment`` messages are reassembled,
+within limits per client and in total, and forgotten after a timeout
+(:mod:`turtlelab.sim.fragments`).
+Only the message types in :mod:`turtlelab.ros.definitions` are known, as a ROS machine knows
 only the packages it has installed.
 """
 
@@ -38,16 +43,26 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from .messages import MESSAGES, SERVICES, MessageError, canonical_type, jsonable, populate, populate_service_args, time_msg, wire_type
+from ..errors import MessageError
+from ..ros.definitions import MESSAGES, SERVICES, jsonable, populate, populate_service_args
+from ..ros.messages import stamp_message
+from ..ros.profiles import Profile
+from .fragments import Budget, Reassembler
+from .framing import Framer, InputTooLong, Problem, excerpt
 
-__all__ = ["Graph", "Session", "ProtocolError", "MAX_BUFFER_CHARS", "resolve_name", "encode"]
+__all__ = ["Graph", "Session", "resolve_name", "encode", "one_line", "InputTooLong"]
 
-MAX_BUFFER_CHARS = 1 << 20  # unparsable input beyond this is dropped rather than kept
-_DECODER = json.JSONDecoder()
+_MAX_LOG_LINE_CHARS = 1000
+_MAX_INT = 2**63  # integer arguments (throttle_rate, queue_length, ...) must fit 64 bits
+
+# the client's text goes into log lines escaped: no control character or line separator survives
+_ESCAPES = {i: f"\\x{i:02x}" for i in (*range(32), 0x7F, 0x85)}
+_ESCAPES.update({ord("\n"): "\\n", ord("\r"): "\\r", ord("\t"): "\\t", 0x2028: "\\u2028", 0x2029: "\\u2029"})
 
 
-class ProtocolError(ValueError):
-    """A message the protocol rejects; logged on the server, as rosbridge does."""
+def one_line(text: str) -> str:
+    """``text`` with newlines and other control characters escaped: one log line, whatever a client sent."""
+    return text.translate(_ESCAPES)
 
 
 def resolve_name(name: str) -> str:
@@ -86,8 +101,8 @@ class Graph:
     schedules ``fn`` on the server's event loop (for queued, throttled messages).
     """
 
-    def __init__(self, ros2: bool, clock: Callable[[], float], call_later: Callable[[float, Callable[[], None]], Any], logger: logging.Logger):
-        self.ros2 = ros2
+    def __init__(self, profile: Profile, clock: Callable[[], float], call_later: Callable[[float, Callable[[], None]], Any], logger: logging.Logger):
+        self.profile = profile
         self.clock = clock
         self.call_later = call_later
         self.logger = logger
@@ -96,6 +111,7 @@ class Graph:
         self.sessions: set[Session] = set()
         self._call_ids = itertools.count(1)
         self.pending_calls: dict[str, tuple[Session, Any, str]] = {}
+        self.fragment_budget = Budget()  # shared by every session's unfinished fragmented messages
         self.add_service("/rosapi/topics", "rosapi/Topics", self._rosapi_topics)
         self.add_service("/rosapi/topic_type", "rosapi/TopicType", self._rosapi_topic_type)
         self.add_service("/rosapi/services", "rosapi/Services", self._rosapi_services)
@@ -127,18 +143,18 @@ class Graph:
     # rosapi
     def _rosapi_topics(self, request):
         names = sorted(self.topics)
-        return {"topics": names, "types": [wire_type(self.topics[n].type, self.ros2) for n in names]}
+        return {"topics": names, "types": [self.profile.type_name(self.topics[n].type) for n in names]}
 
     def _rosapi_topic_type(self, request):
         t = self.topics.get(resolve_name(request["topic"])) if request["topic"] else None
-        return {"type": wire_type(t.type, self.ros2) if t else ""}
+        return {"type": self.profile.type_name(t.type) if t else ""}
 
     def _rosapi_services(self, request):
         return {"services": sorted(self.services)}
 
     def _rosapi_service_type(self, request):
         s = self.services.get(resolve_name(request["service"])) if request["service"] else None
-        return {"type": wire_type(s.type, self.ros2, "srv") if s and s.type else ""}
+        return {"type": self.profile.type_name(s.type, "srv") if s and s.type else ""}
 
     def forget(self, topic: _Topic) -> None:
         if not topic.permanent and not topic.publishers and not topic.subscribers:
@@ -197,14 +213,16 @@ def _check_fields(msg: dict, required: tuple[tuple[str, type | tuple], ...], opt
     """rosbridge's basic_type_check: required fields present, every given one of its type."""
     for name, _ in required:
         if name not in msg:
-            raise ProtocolError(f"Expected a {name} field but none was found.")
+            raise MessageError(f"Expected a {name} field but none was found.")
     for name, types in required + optional:
         if name in msg:
             value = msg[name]
             kinds = types if isinstance(types, tuple) else (types,)
             if not isinstance(value, kinds) or (isinstance(value, bool) and bool not in kinds):
                 names = ", ".join(k.__name__ for k in kinds)
-                raise ProtocolError(f"Expected field {name} to be one of ({names}). Invalid value: {value!r}")
+                raise MessageError(f"Expected field {name} to be one of ({names}). Invalid value: {excerpt(repr(value))}")
+            if isinstance(value, int) and not isinstance(value, bool) and not -_MAX_INT <= value < _MAX_INT:
+                raise MessageError(f"Expected field {name} to be an integer of at most 64 bits, got one of {value.bit_length()} bits")
 
 
 class Session:
@@ -215,8 +233,8 @@ class Session:
         self.client_id = client_id
         self._send = send
         self.closed = False
-        self._buffer = ""
-        self._fragments: dict[Any, dict[int, str]] = {}
+        self._framer = Framer()
+        self._fragments = Reassembler(graph.fragment_budget, graph.call_later, lambda text: self.log(logging.ERROR, text))
         self.ops: dict[str, Callable[[dict], None]] = {
             "advertise": self.advertise,
             "unadvertise": self.unadvertise,
@@ -237,65 +255,46 @@ class Session:
             self._send(text)
 
     def log(self, level: int, message: str, mid: Any = None) -> None:
-        prefix = f"[Client {self.client_id}]" + (f" [id: {mid}]" if mid is not None else "")
-        self.graph.logger.log(level, "%s %s", prefix, message)
+        """One line in the server's log about this client; whatever the client wrote in it stays on that line."""
+        prefix = f"[Client {self.client_id}]" + (f" [id: {str(mid)[:80]}]" if mid is not None else "")
+        line = one_line(f"{prefix} {message}")
+        if len(line) > _MAX_LOG_LINE_CHARS:  # a client's 5,000-character topic name does not fill the log
+            line = f"{line[:_MAX_LOG_LINE_CHARS]}... (+{len(line) - _MAX_LOG_LINE_CHARS} characters)"
+        self.graph.logger.log(level, "%s", line)
 
     def incoming(self, text: str) -> None:
-        """Process one frame from the client: zero, one or several protocol messages."""
-        self._buffer += text
-        while self._buffer.strip():
-            message = self._next_message()
-            if message is None:
-                if len(self._buffer) > MAX_BUFFER_CHARS:
-                    self.log(logging.ERROR, f"dropped {len(self._buffer)} characters of input that is not JSON")
-                    self._buffer = ""
-                return
-            self.dispatch(message)
-        self._buffer = ""
+        """Process one frame from the client: zero, one or several protocol messages.
 
-    def _next_message(self) -> Any:
-        """The next JSON message in the buffer, or None when none is complete yet."""
-        try:
-            message = json.loads(self._buffer)
-        except ValueError:
-            pass
-        else:
-            self._buffer = ""
-            return message
-        start = self._buffer.find("{")
-        while start >= 0:
-            try:
-                message, end = _DECODER.raw_decode(self._buffer, start)
-            except ValueError:
-                pass
+        Raises :class:`InputTooLong` when the client keeps an unfinished value beyond the
+        framer's limit: the server then closes the connection.
+        """
+        for item in self._framer.feed(text):
+            if isinstance(item, Problem):
+                self.log(logging.ERROR, item.text)
             else:
-                if isinstance(message, dict) and "op" in message:
-                    skipped = self._buffer[:start]
-                    if skipped.strip():
-                        self.log(logging.ERROR, f"dropped input that is not JSON: {skipped[:200]!r}")
-                    self._buffer = self._buffer[end:]
-                    return message
-            start = self._buffer.find("{", start + 1)
-        self.log(logging.WARNING, f"input is not (yet) valid JSON, kept until more arrives: {self._buffer[:200]!r}")
-        return None
+                self.dispatch(item)
 
     def dispatch(self, message: Any) -> None:
         if not isinstance(message, dict) or "op" not in message:
             mid = message.get("id") if isinstance(message, dict) else None
-            self.log(logging.ERROR, f"Received a message without an op. All messages require 'op' field with value one of: {list(self.ops)}. Original message was: {str(message)[:200]}", mid)
+            mid = mid if _is_id(mid) else None
+            self.log(logging.ERROR, f"Received a message without an op. All messages require 'op' field with value one of: {list(self.ops)}. Original message was: {excerpt(json.dumps(message), 200)}", mid)
             return
         op, mid = message["op"], message.get("id")
+        if not _is_id(mid):
+            self.log(logging.ERROR, f"{str(op)[:40]}: Expected field id to be one of (str, int, float). Invalid value: {excerpt(json.dumps(mid))}")
+            return
         handler = self.ops.get(op) if isinstance(op, str) else None
         if handler is None:
-            self.log(logging.ERROR, f"Unknown operation: {op}.  Allowed operations: {list(self.ops)}", mid)
+            self.log(logging.ERROR, f"Unknown operation: {str(op)[:80]}.  Allowed operations: {list(self.ops)}", mid)
             return
         try:
             handler(message)
-        except (ProtocolError, MessageError) as error:
+        except MessageError as error:
             self.log(logging.ERROR, f"{op}: {error}", mid)
-        except Exception as error:  # a bug of ours must not end the connection either
-            self.graph.logger.exception("[Client %s] %s failed", self.client_id, op)
-            self.log(logging.ERROR, f"{op}: {type(error).__name__}: {error}", mid)
+        except Exception as error:  # a bug of ours: one line, and the traceback only for debugging
+            self.graph.logger.debug("[Client %s] %s failed", self.client_id, op, exc_info=True)
+            self.log(logging.ERROR, f"{op}: dropped, {type(error).__name__}: {excerpt(str(error), 200)}", mid)
 
     def close(self) -> None:
         """The client is gone: drop its subscriptions, publishers and services."""
@@ -303,6 +302,7 @@ class Session:
             return
         self.closed = True
         graph = self.graph
+        self._fragments.clear()
         for topic in list(graph.topics.values()):
             topic.subscribers.pop(self, None)
             topic.publishers.discard(self)
@@ -320,11 +320,11 @@ class Session:
 
     # ----- topics -----
     def _resolve_type(self, type_name: str) -> str:
-        canonical = canonical_type(type_name, self.graph.ros2)
+        canonical = self.graph.profile.canonical_type(type_name)
         if canonical is None:
-            raise ProtocolError(f"{type_name} is not a valid type string")
+            raise MessageError(f"{type_name} is not a valid type string")
         if canonical not in MESSAGES:
-            raise ProtocolError(f"Unable to load the message type {type_name}: the virtual TurtleBot3 knows {sorted(MESSAGES)}")
+            raise MessageError(f"Unable to load the message type {type_name}: the virtual TurtleBot3 knows {sorted(MESSAGES)}")
         return canonical
 
     def _topic_for(self, name: str, type_name: str | None) -> _Topic:
@@ -333,15 +333,15 @@ class Session:
         existing = graph.topics.get(name)
         if type_name is None:
             if existing is None:
-                raise ProtocolError(f"Cannot infer topic type for topic {name} as it is not yet advertised")
+                raise MessageError(f"Cannot infer topic type for topic {name} as it is not yet advertised")
             return existing
         canonical = self._resolve_type(type_name)
         if existing is None:
             existing = graph.topics[name] = _Topic(name, canonical)
         elif existing.type != canonical:
-            raise ProtocolError(
+            raise MessageError(
                 f"Tried to register topic {name} with type {type_name} but it is already established with type "
-                f"{wire_type(existing.type, graph.ros2)}"
+                f"{graph.profile.type_name(existing.type)}"
             )
         return existing
 
@@ -360,9 +360,9 @@ class Session:
         _check_fields(msg, (("topic", str),), (("latch", bool), ("queue_size", int)))
         topic = self._topic_for(msg["topic"], None)
         body = msg.get("msg", {})
-        full = populate(body, topic.type, self.graph.ros2)
+        full = populate(body, topic.type, self.graph.profile)
         if isinstance(body, dict) and isinstance(body.get("header"), dict) and "stamp" not in body["header"]:
-            full["header"]["stamp"] = time_msg(self.graph.clock(), self.graph.ros2)
+            full["header"]["stamp"] = stamp_message(self.graph.clock(), self.graph.profile)
         topic.publishers.add(self)  # rosbridge registers a publisher on first publish
         self.graph.publish(topic.name, full)
 
@@ -374,7 +374,7 @@ class Session:
         )
         compression = msg.get("compression", "none")
         if compression != "none":
-            raise ProtocolError(f"compression {compression!r} is not supported by the virtual TurtleBot3; use 'none'")
+            raise MessageError(f"compression {compression!r} is not supported by the virtual TurtleBot3; use 'none'")
         topic = self._topic_for(msg["topic"], msg.get("type"))
         subscription = topic.subscribers.get(self)
         if subscription is None:
@@ -423,7 +423,7 @@ class Session:
             service.provider.send(encode({"op": "call_service", "id": call_id, "service": name, "args": msg.get("args", {})}))
             return
         try:
-            request = populate_service_args(msg.get("args", []), service.type, self.graph.ros2)
+            request = populate_service_args(msg.get("args", []), service.type, self.graph.profile)
             values = service.handler(request)
         except Exception as error:
             self._service_failure(msg["service"], cid, str(error))
@@ -438,12 +438,12 @@ class Session:
         name = resolve_name(msg["service"])
         existing = self.graph.services.get(name)
         if existing is not None and existing.provider is None:
-            raise ProtocolError(f"service {name} is served by the robot and cannot be advertised by a client")
+            raise MessageError(f"service {name} is served by the robot and cannot be advertised by a client")
         if existing is not None:
             self.log(logging.WARNING, f"Duplicate service advertised. Overwriting {name}.")
-        canonical = canonical_type(msg["type"], self.graph.ros2, "srv")
+        canonical = self.graph.profile.canonical_type(msg["type"], "srv")
         if canonical is None:
-            raise ProtocolError(f"{msg['type']} is not a valid type string")
+            raise MessageError(f"{msg['type']} is not a valid type string")
         self.graph.services[name] = _Service(name, canonical, provider=self)
 
     def unadvertise_service(self, msg: dict) -> None:
@@ -457,7 +457,7 @@ class Session:
         _check_fields(msg, (("service", str),), (("result", bool),))
         pending = self.graph.pending_calls.pop(msg.get("id"), None)
         if pending is None:
-            raise ProtocolError(f"no pending call with id {msg.get('id')!r} for service {msg['service']}")
+            raise MessageError(f"no pending call with id {msg.get('id')!r} for service {msg['service']}")
         caller, caller_id, name = pending
         reply = {"op": "service_response", "service": name, "values": msg.get("values", {}), "result": msg.get("result", True)}
         if caller_id is not None:
@@ -465,17 +465,17 @@ class Session:
         caller.send(encode(reply))
 
     def fragment(self, msg: dict) -> None:
+        """One part of a large message; the whole is processed when its last part arrives (bounded: see fragments)."""
         _check_fields(msg, (("id", (str, int)), ("data", str), ("num", int), ("total", int)))
-        total, num = msg["total"], msg["num"]
-        if not 0 <= num < total:
-            raise ProtocolError(f"fragment num {num} is outside 0..{total - 1}")
-        parts = self._fragments.setdefault(msg["id"], {})
-        parts[num] = msg["data"]
-        if len(parts) == total:
-            del self._fragments[msg["id"]]
-            text = "".join(parts[i] for i in range(total))
-            try:
-                message = json.loads(text)
-            except ValueError:
-                raise ProtocolError(f"the {total} fragments of {msg['id']!r} do not join into JSON") from None
-            self.dispatch(message)
+        text = self._fragments.add(msg["id"], msg["num"], msg["total"], msg["data"])
+        if text is None:
+            return
+        message = self._framer.parse_one(text)
+        if isinstance(message, Problem):
+            raise MessageError(f"the {msg['total']} fragments of {excerpt(str(msg['id']), 40)} do not join into a message: {message.text}")
+        self.dispatch(message)
+
+
+def _is_id(value: Any) -> bool:
+    """A message id the server can echo and key on: a JSON string or number (or none)."""
+    return value is None or isinstance(value, (str, int, float))

@@ -7,41 +7,25 @@
 
 or from a shell: ``turtlelab serve --world parking --profile humble`` (port 9090).
 
-The server runs in a background thread with its own asyncio loop. Simulated time runs in
-real time: a clock task advances the robot in steps of ``profile.tick_s`` paced by the wall
-clock (``real_time_factor`` scales it) and publishes each topic at its rate:
+The parts, one job each:
 
-==================  ===============================  =================================
-topic               type                             what
-==================  ===============================  =================================
-/cmd_vel            Twist (TwistStamped on jazzy)    to the robot; linear.x, angular.z
-/scan               sensor_msgs/LaserScan            LDS-01, 5 Hz, frame base_scan
-/odom               nav_msgs/Odometry                odom -> base_footprint
-/imu                sensor_msgs/Imu                  frame imu_link
-/joint_states       sensor_msgs/JointState           wheel_left_joint, wheel_right_joint
-/battery_state      sensor_msgs/BatteryState         a slow discharge (a stand-in)
-/sim/ground_truth   nav_msgs/Odometry                simulator only: the true pose, frame world
-/sim/events         std_msgs/String                  simulator only: JSON of collisions
-==================  ===============================  =================================
+* this module - the server's life: a background thread with its own asyncio loop, the
+  WebSocket connections, and the simulator-side API (``true_pose``, ``reset``, ...);
+* :mod:`turtlelab.sim.node` - the robot's topics and what it publishes each step
+  (see its table), with the firmware of :mod:`turtlelab.sim.firmware`;
+* :mod:`turtlelab.sim.clock` - simulated time paced by the wall clock (``real_time_factor``
+  scales it), each topic on its rate;
+* :mod:`turtlelab.sim.rosbridge` - the protocol, one session per client;
+* :mod:`turtlelab.ros` - the wire format (profiles, message definitions and builders).
 
 Services: ``/rosapi/topics``, ``/rosapi/topic_type``, ``/rosapi/services``,
 ``/rosapi/service_type`` and, simulator only, ``/sim/reset`` (std_srvs/Empty).
-
-The firmware's behaviour is kept (see :mod:`turtlelab.sim.profiles`): commands are
-truncated and clamped as the firmware does; on ROS 2 profiles the robot keeps its last
-command for ever when a client disappears (there is no cmd_vel timeout on a real ROS 2
-TurtleBot3); on noetic it stops 0.5 s after the last command. The odom frame starts at
-the world's start pose, as the simulator backend's odometry does.
-
-Stamps are ROS time: the wall clock at ``start()`` plus the simulated time since.
 """
 
 from __future__ import annotations
 
-import argparse
 import asyncio
 import itertools
-import json
 import logging
 import math
 import threading
@@ -51,26 +35,17 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError, MissingExtraError
-from ..kinematics import unicycle_to_wheels, wheels_to_unicycle
-from ..spec import Limits
-from .messages import default_message, float32, float32_list, time_msg, yaw_quaternion
-from .profiles import PROFILES, Profile, get_profile
-from .robot import SimRobot
-from .rosbridge import Graph, Session
+from ..ros.profiles import Profile, profile_named
+from .clock import run_in_real_time
+from .node import PUBLISHED_TOPICS, TurtleBotNode
+from .rosbridge import Graph, InputTooLong, Session
 
-__all__ = ["VirtualTurtleBot", "DEFAULT_PORT", "add_serve_arguments", "serve_command"]
+__all__ = ["VirtualTurtleBot", "DEFAULT_PORT"]
 
 DEFAULT_PORT = 9090
-GRAVITY_MPS2 = 9.80665
 _CLIENT_QUEUE_FRAMES = 1000  # frames waiting for a slow client; the oldest is dropped beyond
-_MAX_CATCH_UP_S = 0.5  # if the loop fell further behind than this, time jumps instead of replaying
-_BATTERY_FULL_V, _BATTERY_EMPTY_V, _BATTERY_DRAIN_VPS = 12.4, 11.0, 1.0e-4  # the simulator's stand-in
+_CLOSE_GRACE_S = 0.5  # stopping: how long clients get to answer the close handshake before they are cut off
 _SERVER_IDS = itertools.count(1)
-
-
-def _truncate(value: float, step: float) -> float:
-    """``value`` truncated toward zero to a multiple of ``step`` (the 1e-9 absorbs float noise: 0.29 stays 0.29)."""
-    return math.copysign(math.floor(abs(value) / step + 1e-9) * step, value)
 
 
 class VirtualTurtleBot:
@@ -96,7 +71,7 @@ class VirtualTurtleBot:
         invalid_range_m: float = 0.0,
         real_time_factor: float = 1.0,
     ):
-        self.profile = get_profile(profile)
+        self.profile = profile_named(profile)
         if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
             raise ConfigError(f"port must be an integer in 0..65535 (0: any free port), got {port!r}")
         if not isinstance(host, str) or not host:
@@ -110,21 +85,16 @@ class VirtualTurtleBot:
         self.invalid_range_m = invalid
         self.real_time_factor = float(real_time_factor)
 
-        p = self.profile
-        half_track = 0.080
-        # the robot itself never clamps further than the firmware model below already did
-        body_wheel_max = p.max_wheel_mps or (p.max_linear_mps + half_track * p.max_angular_radps)
-        limits = Limits(p.max_linear_mps, p.max_angular_radps, half_track, body_wheel_max)
-        self._robot = SimRobot(world, start=start, seed=seed, noise=noise, limits=limits)
-        self._lock = threading.RLock()
+        self._node = TurtleBotNode(self.profile, dict(world=world, start=start, seed=seed, noise=noise), invalid)
+        self._lock = self._node.lock  # every clock step holds it
         self.logger = logging.getLogger(f"{__name__}.{next(_SERVER_IDS)}")
+        self._graph: Graph | None = None
         self._thread: threading.Thread | None = None
         self._loop: asyncio.AbstractEventLoop | None = None
         self._stop_event: asyncio.Event | None = None
         self._ready = threading.Event()
         self._error: BaseException | None = None
         self._port: int | None = None
-        self._reset_clock_state()
 
     # ----- simulator-side API, safe from any thread -----------------------------------------------------
     @property
@@ -140,7 +110,7 @@ class VirtualTurtleBot:
 
     @property
     def world(self):
-        return self._robot.world
+        return self._node.robot.world
 
     @property
     def running(self) -> bool:
@@ -149,22 +119,22 @@ class VirtualTurtleBot:
     def true_pose(self) -> np.ndarray:
         """Simulator only: the ground-truth pose [x, y, theta] in the world."""
         with self._lock:
-            return self._robot.true_pose()
+            return self._node.robot.true_pose()
 
     def command(self) -> tuple[float, float]:
         """The (v [m/s], w [rad/s]) the robot executes now, after the firmware's truncation and clamps."""
         with self._lock:
-            return self._robot.last_command
+            return self._node.robot.last_command
 
     def sim_time(self) -> float:
         """Simulated seconds since the last reset."""
         with self._lock:
-            return self._robot.time()
+            return self._node.robot.time()
 
     def events(self) -> list[dict[str, Any]]:
         """Simulator only: every event (collisions) since the start, oldest first."""
         with self._lock:
-            return list(self._events)
+            return list(self._node.events)
 
     @property
     def client_count(self) -> int:
@@ -173,17 +143,12 @@ class VirtualTurtleBot:
 
     def reset(self, start=None, *, seed: int | None = None) -> None:
         """Simulator only: the robot back to ``start`` (default: its first start), stopped; time continues."""
-        with self._lock:
-            self._robot.reset(start, seed=seed)
-            self._robot_t0_s = self._sim_s
-            self._wheel_angles_rad = np.zeros(2)
-            self._v_prev_mps = 0.0
-            self._next_scan_s = self._robot.lidar.period_s
+        self._node.reset(start, seed=seed)
 
     def place(self, pose) -> None:
         """Simulator only: put the robot at ``pose`` [x, y, theta], stopped."""
         with self._lock:
-            self._robot.place(pose)
+            self._node.robot.place(pose)
 
     # ----- running -------------------------------------------------------------------------------------------
     def start(self, timeout_s: float = 5.0) -> VirtualTurtleBot:
@@ -208,7 +173,11 @@ class VirtualTurtleBot:
         return self
 
     def stop(self, timeout_s: float = 5.0) -> None:
-        """Close every connection and stop the server. Idempotent."""
+        """Close every connection and stop the server. Idempotent.
+
+        Clients get ``_CLOSE_GRACE_S`` to answer the close handshake; one that does not (a
+        frozen peer) is cut off, so stopping never waits on a client.
+        """
         thread, loop = self._thread, self._loop
         if thread is None:
             return
@@ -231,15 +200,18 @@ class VirtualTurtleBot:
         return False
 
     def serve_forever(self) -> None:
-        """Serve in the foreground until Ctrl-C (the ``turtlelab serve`` command)."""
-        self.start()
+        """Serve in the foreground until Ctrl-C (the ``turtlelab serve`` command); Ctrl-C ends it quietly."""
         try:
+            self.start()
             while self.running:
                 time.sleep(0.2)
         except KeyboardInterrupt:
             pass
         finally:
-            self.stop()
+            try:
+                self.stop()
+            except KeyboardInterrupt:  # a second Ctrl-C while stopping: the thread is a daemon, let it go
+                pass
 
     # ----- the server thread ------------------------------------------------------------------------------------
     def _thread_main(self) -> None:
@@ -260,9 +232,10 @@ class VirtualTurtleBot:
         self._loop = loop
         self._stop_event = asyncio.Event()
         self._graph = self._build_graph(loop)
-        async with serve(self._handle_client, self.host, self._requested_port, max_size=16 * 2**20) as server:
+        async with serve(self._handle_client, self.host, self._requested_port, max_size=16 * 2**20, close_timeout=_CLOSE_GRACE_S) as server:
             self._port = server.sockets[0].getsockname()[1]
-            clock = asyncio.create_task(self._run_clock())
+            self._node.epoch_s = time.time() - self._node.sim_s
+            clock = asyncio.create_task(run_in_real_time(self._step, self.profile.tick_s, self.real_time_factor, self._on_jump))
             self._ready.set()
             self.logger.info("virtual TurtleBot3 (%s, world %s) serving on %s", self.profile.name, self.world.name, self.url)
             try:
@@ -275,6 +248,27 @@ class VirtualTurtleBot:
                     pass
                 for session in list(self._graph.sessions):
                     session.close()
+                await self._close_connections(server)
+
+    async def _close_connections(self, server) -> None:
+        """Close every connection; cut off, after ``_CLOSE_GRACE_S``, any client that does not answer."""
+        server.close()
+        try:
+            await asyncio.wait_for(server.wait_closed(), _CLOSE_GRACE_S)
+            return
+        except asyncio.TimeoutError:
+            pass
+        stuck = list(server.all_connections)
+        if stuck:
+            self.logger.warning("stopping: %d client(s) did not answer the close handshake within %g s; cut off", len(stuck), _CLOSE_GRACE_S)
+        for connection in stuck:
+            connection.transport.abort()
+        for task in list(server.handler_tasks):  # connections still in their opening handshake
+            task.cancel()
+        try:
+            await asyncio.wait_for(server.wait_closed(), _CLOSE_GRACE_S)
+        except (asyncio.TimeoutError, asyncio.CancelledError):
+            pass
 
     async def _handle_client(self, websocket) -> None:
         from websockets.exceptions import ConnectionClosed
@@ -302,7 +296,15 @@ class VirtualTurtleBot:
                     except UnicodeDecodeError:
                         session.log(logging.ERROR, "dropped a binary frame that is not UTF-8 text (BSON/CBOR are not supported)")
                         continue
-                session.incoming(frame)
+                try:
+                    session.incoming(frame)
+                except InputTooLong as error:
+                    session.log(logging.ERROR, f"closing the connection: {error}")
+                    await websocket.close(1009, "unfinished JSON too long")
+                    break
+                # frames already received do not make the loop wait: let the other clients and the clock
+                # have their turn, or one client sending as fast as it can keeps everyone else waiting
+                await asyncio.sleep(0)
         except ConnectionClosed:
             pass
         finally:
@@ -313,236 +315,26 @@ class VirtualTurtleBot:
             except (asyncio.CancelledError, ConnectionClosed):
                 pass
 
-    # ----- the ROS graph of the robot ------------------------------------------------------------------------
+    # ----- the robot on the graph ---------------------------------------------------------------------------------
     def _build_graph(self, loop: asyncio.AbstractEventLoop) -> Graph:
-        graph = Graph(self.profile.ros2, self._ros_time, loop.call_later, self.logger)
-        graph.add_topic("/cmd_vel", self.profile.cmd_vel_type, on_message=self._on_cmd_vel)
-        for name, type_name in (
-            ("/scan", "sensor_msgs/LaserScan"),
-            ("/odom", "nav_msgs/Odometry"),
-            ("/imu", "sensor_msgs/Imu"),
-            ("/joint_states", "sensor_msgs/JointState"),
-            ("/battery_state", "sensor_msgs/BatteryState"),
-            ("/sim/ground_truth", "nav_msgs/Odometry"),
-            ("/sim/events", "std_msgs/String"),
-        ):
+        graph = Graph(self.profile, self._node.ros_time_s, loop.call_later, self.logger)
+        graph.add_topic("/cmd_vel", self.profile.cmd_vel_canonical, on_message=self._on_cmd_vel)
+        for name, type_name in PUBLISHED_TOPICS.items():
             graph.add_topic(name, type_name)
         graph.add_service("/sim/reset", "std_srvs/Empty", self._on_reset)
         return graph
+
+    def _on_cmd_vel(self, message: dict) -> None:
+        self._node.on_cmd_vel(message)
 
     def _on_reset(self, request: dict) -> dict:
         self.reset()
         return {}
 
-    def _on_cmd_vel(self, message: dict) -> None:
-        """The firmware: truncate to the command resolution, clamp the body, then each wheel on its own."""
-        p = self.profile
-        twist = message["twist"] if p.cmd_vel_type.endswith("Stamped") else message
-        v, w = twist["linear"]["x"], twist["angular"]["z"]
-        if p.command_step:
-            v, w = _truncate(v, p.command_step), _truncate(w, p.command_step)
-        v = min(max(v, -p.max_linear_mps), p.max_linear_mps)
-        w = min(max(w, -p.max_angular_radps), p.max_angular_radps)
-        # r phi_l = v - L w,  r phi_r = v + L w, each limited alone: a large v + w loses curvature
-        wheels = unicycle_to_wheels(v, w)
-        if p.max_wheel_mps and max(abs(wheels[0]), abs(wheels[1])) > p.max_wheel_mps:
-            v_left, v_right = (min(max(x, -p.max_wheel_mps), p.max_wheel_mps) for x in wheels)
-            v, w = wheels_to_unicycle(v_left, v_right)
-        with self._lock:
-            self._robot.drive(float(v), float(w))
-            self._last_command_s = self._sim_s
-
-    # ----- the clock ----------------------------------------------------------------------------------------------
-    def _reset_clock_state(self) -> None:
-        self._graph: Graph | None = None
-        self._epoch_s = time.time()
-        self._sim_s = 0.0  # simulated time since start(); never resets
-        self._robot_t0_s = 0.0  # _sim_s at the robot's last reset
-        self._last_command_s = 0.0
-        self._wheel_angles_rad = np.zeros(2)
-        self._v_prev_mps = 0.0
-        self._events: list[dict[str, Any]] = []
-        self._next_due: dict[str, float] = {}
-        self._next_scan_s = self._robot.lidar.period_s
-
-    def _ros_time(self) -> float:
-        return self._epoch_s + self._sim_s
-
-    def _stamp(self, robot_time_s: float) -> dict[str, int]:
-        return time_msg(self._epoch_s + self._robot_t0_s + robot_time_s, self.profile.ros2)
-
-    async def _run_clock(self) -> None:
-        loop = asyncio.get_running_loop()
-        tick = self.profile.tick_s
-        wall_start, ticks_done = loop.time(), 0
-        self._epoch_s = time.time() - self._sim_s
-        while True:
-            due = int((loop.time() - wall_start) * self.real_time_factor / tick)
-            if (due - ticks_done) * tick > _MAX_CATCH_UP_S:
-                self.logger.warning("the server fell %.2f s behind real time; simulated time jumps", (due - ticks_done) * tick)
-                self._step((due - ticks_done - 1) * tick)
-                ticks_done = due - 1
-            while ticks_done < due:
-                self._step(tick)
-                ticks_done += 1
-            next_wall = wall_start + (ticks_done + 1) * tick / self.real_time_factor
-            await asyncio.sleep(max(0.0, next_wall - loop.time()))
-
-    def _due(self, topic: str, rate_hz: float) -> bool:
-        """True once per period of ``rate_hz``, and only if someone listens."""
-        period = 1.0 / rate_hz
-        if self._sim_s + 1e-9 < self._next_due.get(topic, period):
-            return False
-        # the next multiple of the period: evenly spaced stamps, also after time jumped
-        self._next_due[topic] = (math.floor(self._sim_s / period + 1e-9) + 1) * period
-        return self._graph.has_subscribers(topic)
-
-    def _advance_robot(self, dt_s: float) -> None:
-        """The robot moves for ``dt_s`` at its current command; the wheels turn: phi += (v_wheel / r) dt."""
-        robot = self._robot
-        robot.sleep(dt_s)
-        odom = robot.odometry()
-        wheel_mps = np.array(unicycle_to_wheels(odom.v_mps, odom.w_radps, robot.spec.half_track_m))
-        self._wheel_angles_rad += wheel_mps / robot.spec.wheel_radius_m * dt_s
+    def _on_jump(self, behind_s: float) -> None:
+        self.logger.warning("the server fell %.2f s behind real time; simulated time jumps", behind_s)
 
     def _step(self, dt_s: float) -> None:
-        p, robot, graph = self.profile, self._robot, self._graph
-        outgoing: list[tuple[str, dict]] = []
-        with self._lock:
-            # the ROS 1 firmware's cmd_vel timeout: the robot stops cmd_timeout_s after the last command,
-            # also in the middle of a long step (the catch-up jump of a server that fell behind)
-            moving_s = dt_s
-            if p.cmd_timeout_s is not None and robot.last_command != (0.0, 0.0):
-                moving_s = min(dt_s, max(0.0, self._last_command_s + p.cmd_timeout_s - self._sim_s))
-            if moving_s > 0.0:
-                self._advance_robot(moving_s)
-            if moving_s < dt_s:
-                robot.stop()
-                self._advance_robot(dt_s - moving_s)
-            self._sim_s += dt_s
-            odom = robot.odometry()
-            wheel_mps = np.array(unicycle_to_wheels(odom.v_mps, odom.w_radps, robot.spec.half_track_m))
-            accel_x = (odom.v_mps - self._v_prev_mps) / dt_s
-            self._v_prev_mps = odom.v_mps
-            for event in robot.pop_events():
-                record = {"stamp_s": event.stamp_s, "kind": event.kind, **event.detail}
-                self._events.append(record)
-                outgoing.append(("/sim/events", {"data": json.dumps(record)}))
-
-            if robot.time() + 1e-9 >= self._next_scan_s:
-                # the next revolution after now: one scan per revolution, also after time jumped
-                period_s = robot.lidar.period_s
-                self._next_scan_s = (math.floor(robot.time() / period_s + 1e-9) + 1) * period_s
-                if graph.has_subscribers("/scan"):
-                    outgoing.append(("/scan", self._scan_message(robot.scan())))
-            if self._due("/odom", p.odom_hz):
-                outgoing.append(("/odom", self._odometry_message(odom.stamp_s, odom.pose, odom.v_mps, odom.w_radps, "odom")))
-            if self._due("/sim/ground_truth", p.odom_hz):
-                outgoing.append(("/sim/ground_truth", self._odometry_message(odom.stamp_s, robot.true_pose(), odom.v_mps, odom.w_radps, "world")))
-            if self._due("/imu", p.imu_hz):
-                outgoing.append(("/imu", self._imu_message(robot.imu(), accel_x, odom.v_mps)))
-            if self._due("/joint_states", p.joint_states_hz):
-                outgoing.append(("/joint_states", self._joint_states_message(odom.stamp_s, wheel_mps)))
-            if self._due("/battery_state", p.battery_hz):
-                outgoing.append(("/battery_state", self._battery_message(odom.stamp_s)))
-        for topic, message in outgoing:
+        graph = self._graph
+        for topic, message in self._node.step(dt_s, graph.has_subscribers):
             graph.publish(topic, message)
-
-    # ----- messages ------------------------------------------------------------------------------------------------
-    def _header(self, robot_time_s: float, frame_id: str) -> dict:
-        header = {"stamp": self._stamp(robot_time_s), "frame_id": frame_id}
-        if not self.profile.ros2:
-            header = {"seq": 0, **header}
-        return header
-
-    def _scan_message(self, scan) -> dict:
-        lidar = self._robot.lidar
-        ranges = np.where(scan.valid, scan.ranges_m, self.invalid_range_m)
-        message = default_message("sensor_msgs/LaserScan", self.profile.ros2)
-        message.update(
-            header=self._header(scan.stamp_s, "base_scan"),
-            angle_min=float32(scan.angle_min_rad),
-            angle_max=float32(2.0 * math.pi),  # as the LDS-01 driver writes it; the beam count is len(ranges)
-            angle_increment=float32(scan.angle_increment_rad),
-            time_increment=float32(lidar.period_s / len(scan)),
-            scan_time=float32(lidar.period_s),
-            range_min=float32(scan.range_min_m),
-            range_max=float32(scan.range_max_m),
-            ranges=float32_list(ranges),
-            # a stand-in: returns have a constant intensity, invalid beams none
-            intensities=float32_list(np.where(scan.valid, 1000.0, 0.0)),
-        )
-        return message
-
-    def _odometry_message(self, stamp_s, pose, v_mps, w_radps, frame_id) -> dict:
-        message = default_message("nav_msgs/Odometry", self.profile.ros2)
-        message["header"] = self._header(stamp_s, frame_id)
-        message["child_frame_id"] = "base_footprint"
-        message["pose"]["pose"]["position"].update(x=float(pose[0]), y=float(pose[1]))
-        message["pose"]["pose"]["orientation"] = yaw_quaternion(float(pose[2]))
-        message["twist"]["twist"]["linear"]["x"] = float(v_mps)
-        message["twist"]["twist"]["angular"]["z"] = float(w_radps)
-        return message  # covariances stay zero, as the TurtleBot3 sends them
-
-    def _imu_message(self, imu, accel_x_mps2, v_mps) -> dict:
-        message = default_message("sensor_msgs/Imu", self.profile.ros2)
-        message["header"] = self._header(imu.stamp_s, "imu_link")
-        message["orientation"] = yaw_quaternion(imu.yaw_rad)
-        message["angular_velocity"]["z"] = imu.yaw_rate_radps
-        # specific force in the body frame: a_x = dv/dt, a_y = v w (centripetal), a_z = g
-        message["linear_acceleration"].update(x=accel_x_mps2, y=v_mps * imu.yaw_rate_radps, z=GRAVITY_MPS2)
-        return message
-
-    def _joint_states_message(self, stamp_s, wheel_mps) -> dict:
-        velocity = wheel_mps if self.profile.joint_velocity_in_mps else wheel_mps / self._robot.spec.wheel_radius_m
-        message = default_message("sensor_msgs/JointState", self.profile.ros2)
-        message.update(
-            header=self._header(stamp_s, "base_link"),
-            name=["wheel_left_joint", "wheel_right_joint"],
-            position=self._wheel_angles_rad.tolist(),
-            velocity=[float(x) for x in velocity],
-            effort=[0.0, 0.0],
-        )
-        return message
-
-    def _battery_message(self, stamp_s) -> dict:
-        voltage = max(_BATTERY_EMPTY_V, _BATTERY_FULL_V - _BATTERY_DRAIN_VPS * self._sim_s)
-        if self.profile.battery_percentage_0_100:
-            percentage = 100.0 * (voltage - _BATTERY_EMPTY_V) / (_BATTERY_FULL_V - _BATTERY_EMPTY_V)
-        else:
-            percentage = voltage / 11.1  # the ROS 1 firmware's formula
-        message = default_message("sensor_msgs/BatteryState", self.profile.ros2)
-        message.update(
-            header=self._header(stamp_s, ""),
-            voltage=float32(voltage),
-            percentage=float32(percentage),
-            design_capacity=float32(1.8),  # the Burger's 11.1 V 1800 mAh LiPo
-            power_supply_status=2,  # DISCHARGING
-            power_supply_technology=3,  # LIPO
-            present=True,
-            temperature=math.nan,  # not measured: NaN, as the message asks
-        )
-        return message
-
-
-# ----- the command line -------------------------------------------------------------------------------------
-def add_serve_arguments(parser: argparse.ArgumentParser) -> None:
-    from ..world import world_names
-
-    parser.add_argument("--world", default="empty", help=f"a shipped world ({', '.join(world_names())}) or a .toml path")
-    parser.add_argument("--profile", default="humble", choices=sorted(PROFILES), help="the ROS distribution to imitate")
-    parser.add_argument("--host", default="127.0.0.1", help="address to listen on (0.0.0.0: every interface)")
-    parser.add_argument("--port", type=int, default=DEFAULT_PORT, help="WebSocket port (rosbridge's default: 9090)")
-    parser.add_argument("--seed", type=int, default=None, help="seed of the robot's noise")
-    parser.add_argument("--no-noise", action="store_true", help="a perfect robot: exact odometry and scans")
-
-
-def serve_command(args: argparse.Namespace) -> int:
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(message)s")
-    bot = VirtualTurtleBot(
-        args.world, seed=args.seed, noise=not args.no_noise, profile=args.profile, host=args.host, port=args.port
-    )
-    bot.start()
-    print(f"virtual TurtleBot3 ({args.profile}, world {bot.world.name}) on {bot.url}; Ctrl-C stops it", flush=True)
-    bot.serve_forever()
-    return 0
