@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import turtlelab
-from turtlelab import ConfigError, Scan, compose, inverse
+from turtlelab import ConfigError, Scan, compose
 from turtlelab.mapping import (
     LineTarget,
     OccupancyGrid,

@@ -402,7 +402,7 @@ def test_fuzzing_the_server_leaves_it_serving(tmp_path, profile):
         for f in fuzzers:
             f.join(60)
         fuzz_s = time.monotonic() - start
-        longest_wait_s = watcher.finish()
+        watcher.finish()
         control.finish()
         rss_growth = server.memory_info().rss - rss_before
 

@@ -44,7 +44,7 @@ from ..errors import TurtlelabError
 from ..frames import compose, inverse, wrap_angle
 from ..readings import Imu, Odometry
 from ..readings import Scan
-from ..spec import BURGER, LAB_LIMITS, Limits
+from ..spec import LAB_LIMITS, Limits
 from . import exit_stops
 from .link import RobotConnectionError
 from ..ros.messages import MessageError, cmd_vel_message, imu_from_message, odometry_from_message, scan_from_message

@@ -44,7 +44,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..errors import MessageError
-from ..ros.definitions import MESSAGES, SERVICES, jsonable, populate, populate_service_args
+from ..ros.definitions import MESSAGES, jsonable, populate, populate_service_args
 from ..ros.messages import stamp_message
 from ..ros.profiles import Profile
 from .fragments import Budget, Reassembler
