@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import platform
+import time
 
 import numpy as np
 
@@ -79,7 +80,17 @@ def main(argv=None) -> None:
     print(f"wall time of one simulated minute; {args.rounds} interleaved runs each; {platform.python_version()}, numpy {np.__version__}")
     print(timing.report(samples, unit="s ", scale=1.0, baseline="end of step (first version)"))
     ratio = timing.median(samples["swept (today)"]) / timing.median(samples["end of step (first version)"])
-    print(f"\nswept / end of step: {ratio:.3f} (target: at most 1.10)")
+    print(f"\nswept / end of step, wall time: {ratio:.3f} (target: at most 1.10)")
+    # on a shared machine the process's own CPU time moves less with the other jobs than wall time
+    cpu = {name: [] for name in cases}
+    for k in range(args.rounds):
+        for name in list(cases)[:: 1 if k % 2 == 0 else -1]:
+            t0 = time.process_time()
+            cases[name]()
+            cpu[name].append(time.process_time() - t0)
+    cpu_ratio = timing.median(cpu["swept (today)"]) / timing.median(cpu["end of step (first version)"])
+    print(f"swept / end of step, CPU time: {cpu_ratio:.3f} (medians {timing.median(cpu['swept (today)']):.3f} s and "
+          f"{timing.median(cpu['end of step (first version)']):.3f} s)")
 
 
 if __name__ == "__main__":
