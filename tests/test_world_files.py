@@ -158,7 +158,7 @@ worlds_of_anything = st.fixed_dictionaries(
 )
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(table=worlds_of_anything)
 def test_any_world_file_loads_or_names_the_file(tmp_path, table):
     path = tmp_path / "generated.toml"

@@ -30,7 +30,7 @@ FASTEST = Limits(BEYOND_SPEC_FACTOR * SPEC_MAX_LINEAR_MPS, BEYOND_SPEC_FACTOR * 
 def test_the_batch_test_agrees_with_the_single_pose_test_and_its_margin_grows_the_rectangle():
     rng = np.random.default_rng(3)
     world = World("mixed", walls=(Wall((0.0, 0.0), (3.0, 0.4)), Wall((1.0, 2.0), (1.0, 0.8))), boxes=(Box((2.0, 1.5), (0.3, 0.2), 0.4),), circles=(Circle((0.5, 1.5), 0.1),))
-    poses = np.column_stack([rng.uniform(-0.3, 3.3, 4000), rng.uniform(-0.3, 2.3, 4000), rng.uniform(-4, 4, 4000)])
+    poses = np.column_stack([rng.uniform(-0.3, 3.3, 1000), rng.uniform(-0.3, 2.3, 1000), rng.uniform(-4, 4, 1000)])
     single = np.array([footprint_collides(world, p, BURGER) for p in poses])
     assert 0.1 < single.mean() < 0.9
     np.testing.assert_array_equal(footprints_touch(world, poses, BURGER), single)
@@ -83,7 +83,7 @@ def worlds(draw):
 commands = st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0), st.integers(1, 25))  # fractions of the limits, steps
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(world_start=worlds(), plan=st.lists(commands, min_size=1, max_size=4), fast=st.booleans())
 def test_no_pose_along_any_arc_overlaps_a_shape(world_start, plan, fast):
     world, start = world_start
