@@ -153,6 +153,17 @@ def test_deeply_nested_json_drops_the_message_and_keeps_the_connection(serve, cl
     assert_one_line_each_and_no_traceback(caplog)
 
 
+def test_a_frame_beyond_the_frame_limit_closes_only_that_client(serve, client):
+    bot = serve("humble")
+    bystander, big = client(bot), Client(bot.url)
+    with pytest.raises(ConnectionClosed) as closed:
+        big.send(op="publish", topic="/cmd_vel", msg={"data": "z" * (17 << 20)})  # the server takes frames up to 16 MiB
+        big.recv(TIMEOUT_S)
+    big.close()
+    assert closed.value.rcvd is not None and closed.value.rcvd.code == 1009
+    assert bystander.call("/rosapi/topic_type", {"topic": "/scan"})["values"] == {"type": "sensor_msgs/msg/LaserScan"}
+
+
 # ----- 7: fragments ---------------------------------------------------------------------------------------
 def test_unfinished_fragments_are_capped_per_client_and_in_total(serve, caplog):
     bot = serve("humble")
@@ -323,7 +334,6 @@ def _fuzz_frames(rng: random.Random, count: int) -> list[str | bytes]:
             field = rng.choice(list(fields))
             fields[field] = rng.choice(_WRONG)
             frames.append("{" + ", ".join(f"{json.dumps(k)}: {v}" for k, v in fields.items()) + "}")
-    frames.append(json.dumps({"op": "publish", "topic": "/fuzz", "msg": {"data": "z" * (17 << 20)}}))  # beyond the 16 MiB frame limit: hung up on
     return frames
 
 
@@ -335,7 +345,7 @@ def _fuzz(url: str, frames: list, pause_s: float = 0.0) -> None:
                 time.sleep(pause_s)
             c.send_raw("\n")  # ends a value the last frame may have left open: the barrier's call then parses
             c.barrier()  # the server has worked through all of it
-        except ConnectionClosed as closed:  # the server hung up on this fuzzer: an oversized frame (1009) and nothing else
+        except ConnectionClosed as closed:  # the server hangs up on a fuzzer only for input it cannot hold (1009)
             assert closed.rcvd is None or closed.rcvd.code == 1009, closed
 
 
