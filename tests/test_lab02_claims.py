@@ -8,6 +8,8 @@ import pytest
 
 from notebook_code import code_cells, run_lab
 
+pytestmark = pytest.mark.slow  # a lab's cells over many seeds: the suite runs them, the other interpreters skip them
+
 SEEDS = range(20)
 
 

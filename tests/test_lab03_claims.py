@@ -5,6 +5,8 @@ import pytest
 
 from notebook_code import run_lab
 
+pytestmark = pytest.mark.slow  # a lab's cells over many seeds: the suite runs them, the other interpreters skip them
+
 SEEDS = range(20)
 VARIANTS = [("left", 0.4), ("right", 0.4), ("left", 0.0)]
 

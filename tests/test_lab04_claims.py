@@ -12,6 +12,8 @@ import pytest
 import turtlelab
 from turtlelab.localisation import CourseErrors, EkfNoise, chi2_bounds, look_around, nees, share_inside, square_course
 
+pytestmark = pytest.mark.slow  # a lab's cells over many seeds: the suite runs them, the other interpreters skip them
+
 SEEDS = range(20)
 ROOM = turtlelab.load_world("square")
 BAND = chi2_bounds(3, 0.95)

@@ -14,6 +14,8 @@ import pytest
 
 from turtlelab.sim import SimNoise
 
+pytestmark = pytest.mark.slow  # a lab's cells over many seeds: the suite runs them, the other interpreters skip them
+
 LAB = Path(__file__).resolve().parents[1] / "labs" / "07_mapping.ipynb"
 N_SEEDS = int(os.environ.get("TURTLELAB_CLAIM_SEEDS", "2"))
 NOISES = {
