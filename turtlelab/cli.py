@@ -3,6 +3,8 @@
     turtlelab demo square --out square.png      run a scenario in the simulator, write a figure
     turtlelab worlds                            list the shipped worlds
     turtlelab serve --world parking             serve a world as a virtual TurtleBot3 (rosbridge, port 9090)
+    turtlelab assignments make COURSE_DIR       the labs as an nbgrader course, with the student versions
+    turtlelab assignments list                  every lab's graded exercises and their points
 
 Each subcommand is a function registered in ``COMMANDS``; ``main(argv)`` returns an exit code.
 """
@@ -63,6 +65,38 @@ def _serve(args: argparse.Namespace) -> int:
     from .sim.server import serve_command
 
     return serve_command(args)
+
+
+def _assignments_arguments(parser: argparse.ArgumentParser) -> None:
+    actions = parser.add_subparsers(dest="action", required=True)
+    make = actions.add_parser("make", help="lay out an nbgrader course from the labs and generate the student versions")
+    make.add_argument("course_dir", help="the course folder (created if missing): source/, release/, nbgrader_config.py")
+    make.add_argument("--labs", default=None, help="folder of the lab notebooks (default: the checkout's labs/)")
+    make.add_argument("--lab", action="append", default=None, help="only this lab, e.g. 02_move_to (repeatable; default: every lab)")
+    make.add_argument("--course-id", default="turtlelab", help="nbgrader's course id (default turtlelab)")
+    listing = actions.add_parser("list", help="print every lab's graded exercises and points as a Markdown table")
+    listing.add_argument("--labs", default=None, help="folder of the lab notebooks (default: the checkout's labs/)")
+
+
+@command("assignments", "the labs as nbgrader assignments: student versions, exercises and points", _assignments_arguments)
+def _assignments(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from . import teaching
+
+    labs_dir = Path(args.labs) if args.labs else teaching.default_labs_dir()
+    if args.action == "list":
+        print("| lab | exercise | grade id | points |\n|---|---|---|---|")
+        for lab in teaching.lab_names(labs_dir):
+            for graded in teaching.graded_cells(labs_dir / f"{lab}.ipynb"):
+                print(f"| `{lab}` | {graded.exercise_id or '—'} | `{graded.grade_id}` | {graded.points:g} |")
+        return 0
+    names = teaching.make_course(args.course_dir, labs_dir, args.lab, course_id=args.course_id)
+    for pattern in ["*"] if args.lab is None else names:  # "*": every lab in one nbgrader run
+        teaching.generate_assignments(args.course_dir, pattern)
+    release = Path(args.course_dir) / "release"
+    print(f"student versions of {len(names)} lab(s) in {release}: {', '.join(names)}")
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -78,6 +78,10 @@ class Report:
     text: str
     mistake: str | None = None
 
+    def _ipython_display_(self) -> None:
+        """Show nothing: a check cell ends in ``check(...)``, whose line is already printed, and
+        nbgrader would read a displayed value as the cell's score."""
+
 
 def same_answer(expected: Any, got: Any, atol: float = 1e-6) -> bool:
     """True when ``got`` equals ``expected``: numbers and arrays to ``atol`` (NaN equals NaN), the rest by ==."""
