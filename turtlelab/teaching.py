@@ -29,10 +29,11 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import ConfigError, MissingExtraError, TurtlelabError
+from .errors import ConfigError, MissingExtraError, TurtlelabError, unknown_name_error
 
 __all__ = [
     "GradedCell",
+    "cell_source",
     "NbgraderError",
     "default_labs_dir",
     "lab_names",
@@ -115,7 +116,8 @@ def _nbgrader_meta(cell: dict) -> dict:
     return cell.get("metadata", {}).get("nbgrader", {})
 
 
-def _source(cell: dict) -> str:
+def cell_source(cell: dict) -> str:
+    """A cell's source as one string (nbformat allows a list of lines too)."""
     source = cell.get("source", "")
     return "".join(source) if isinstance(source, list) else source
 
@@ -153,9 +155,9 @@ def graded_cells(notebook: str | os.PathLike | dict) -> list[GradedCell]:
         meta = _nbgrader_meta(cell)
         if not (meta.get("grade") and cell["cell_type"] == "code"):
             continue
-        exercise_id, function = _check_call(_source(cell))
+        exercise_id, function = _check_call(cell_source(cell))
         solutions = [i for i in range(index) if _nbgrader_meta(cells[i]).get("solution") and cells[i]["cell_type"] == "code"]
-        defining = [i for i in solutions if function and _defines(_source(cells[i]), function)]
+        defining = [i for i in solutions if function and _defines(cell_source(cells[i]), function)]
         answer = defining[-1] if defining else (solutions[-1] if solutions else None)
         found.append(GradedCell(meta["grade_id"], float(meta.get("points", 0)), index, exercise_id, function, answer))
     return found
@@ -174,8 +176,6 @@ def make_course(course_dir: str | os.PathLike, labs_dir: str | os.PathLike | Non
     chosen = available if labs is None else list(labs)
     for name in chosen:
         if name not in available:
-            from .errors import unknown_name_error
-
             raise unknown_name_error("lab", name, available)
     root = Path(course_dir).resolve()
     root.mkdir(parents=True, exist_ok=True)
@@ -249,7 +249,7 @@ def with_answer(notebook: dict, graded: GradedCell, source: str) -> dict:
         raise ConfigError(f"graded cell {graded.grade_id!r} has no solution cell above it to answer in")
     copy = json.loads(json.dumps(notebook))
     cell = copy["cells"][graded.answer_cell]
-    cell["source"] = _source(cell).rstrip("\n") + "\n\n" + source
+    cell["source"] = cell_source(cell).rstrip("\n") + "\n\n" + source
     return copy
 
 
