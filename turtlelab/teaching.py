@@ -46,6 +46,7 @@ __all__ = [
     "scores",
     "with_answer",
     "mistake_source",
+    "poll_replies_every_second",
 ]
 
 #: what ``nbgrader generate_assignment`` leaves in a solution region
@@ -65,6 +66,12 @@ c.CourseDirectory.course_id = {course_id!r}
 c.CourseDirectory.root = {root!r}
 # a cell may run this long when nbgrader executes a notebook (autograde, validate)
 c.Execute.timeout = {timeout}
+
+# the notebook client can miss a kernel's reply until the cell's timeout (after cells with
+# widgets, now and then); poll for replies every second instead (see turtlelab.teaching)
+from turtlelab.teaching import poll_replies_every_second  # noqa: E402
+
+poll_replies_every_second()
 '''
 
 
@@ -237,6 +244,38 @@ def scores(course_dir: str | os.PathLike, assignment: str) -> dict[str, dict[str
             for notebook in submission.notebooks:
                 found[submission.student.id] = {grade.name: grade.score for grade in notebook.grades}
     return found
+
+
+def poll_replies_every_second(slice_s: float = 1.0) -> None:
+    """Make the kernel client wait for a message in slices of ``slice_s``, not in one long wait.
+
+    Executing a lab, the notebook client (nbclient, under nbgrader) now and then misses the
+    wake-up for a reply that has arrived, typically after a cell full of widget messages, and
+    sits until the cell's timeout: measured, 600 s lost after one of lab 04's panel cells, the
+    cell then completing normally. A wait that ends every ``slice_s`` looks again and finds the
+    reply. nbgrader_config.py calls this in nbgrader's process; nothing else changes.
+    """
+    import queue
+    import time
+
+    from jupyter_client.channels import AsyncZMQSocketChannel
+
+    if getattr(AsyncZMQSocketChannel.get_msg, "_sliced", False):
+        return
+    whole_wait = AsyncZMQSocketChannel.get_msg
+
+    async def get_msg(self, timeout: float | None = None):
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            left_s = None if deadline is None else max(0.0, deadline - time.monotonic())
+            try:
+                return await whole_wait(self, timeout=slice_s if left_s is None else min(slice_s, left_s))
+            except queue.Empty:
+                if left_s is not None and left_s <= slice_s:
+                    raise
+
+    get_msg._sliced = True
+    AsyncZMQSocketChannel.get_msg = get_msg
 
 
 # ----- submissions, for a rehearsal of the grading before the class does it ------------------------

@@ -99,3 +99,31 @@ def test_the_guide_names_every_lab_and_every_exercise_with_its_points():
             assert row, f"docs/teaching.md has no table row for exercise {graded.exercise_id} ({lab}, `{graded.grade_id}`)"
             assert f"| {graded.points:g} |" in row.group(0), f"docs/teaching.md: exercise {graded.exercise_id} is worth {graded.points:g} points in {lab}"
     assert "TODO" not in guide and "TBD" not in guide
+
+
+def test_replies_are_polled_in_slices_until_they_come_or_the_timeout_passes(monkeypatch):
+    import asyncio
+    from queue import Empty
+
+    from jupyter_client.channels import AsyncZMQSocketChannel
+
+    waits, ready_after = [], 3
+
+    async def one_wait(self, timeout=None):  # a reply that is there only on the third look
+        waits.append(timeout)
+        if len(waits) < ready_after:
+            await asyncio.sleep(timeout)
+            raise Empty
+        return {"msg_type": "execute_reply"}
+
+    monkeypatch.setattr(AsyncZMQSocketChannel, "get_msg", one_wait)
+    teaching.poll_replies_every_second(slice_s=0.01)
+    teaching.poll_replies_every_second(slice_s=0.01)  # once only
+    channel = object.__new__(AsyncZMQSocketChannel)
+    assert asyncio.run(channel.get_msg(timeout=None)) == {"msg_type": "execute_reply"}
+    assert waits == [0.01, 0.01, 0.01]  # an endless wait, in slices
+    waits.clear()
+    ready_after = 100
+    with pytest.raises(Empty):
+        asyncio.run(channel.get_msg(timeout=0.025))
+    assert len(waits) >= 2 and all(w <= 0.01 for w in waits) and sum(waits) <= 0.025 + 1e-9  # the timeout still holds
