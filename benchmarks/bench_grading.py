@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import shutil
 import sys
 import tempfile
@@ -55,6 +56,12 @@ def class_of(source: dict, release: dict, students: int) -> list[tuple[str, dict
     return made
 
 
+def children_cpu_s() -> float:
+    """CPU seconds used so far by finished child processes (nbgrader and the kernels it ran)."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def run_once(folder: Path, name: str) -> float:
     notebook = nbformat.read(folder / f"{name}.ipynb", as_version=4)
     start = time.perf_counter()
@@ -77,12 +84,12 @@ def main(argv=None) -> int:
     root = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="turtlelab-course-"))
     labs = teaching.make_course(root, labs=args.lab)
 
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), children_cpu_s()
     teaching.generate_assignments(root)
     generate_s = time.perf_counter() - start
-    print(f"generate_assignment, {len(labs)} labs in one run: {generate_s:.1f} s")
-    print(f"\n| lab | exercises | one run (nbclient) | autograde {args.students} | per submission | scores as expected |")
-    print("|---|---|---|---|---|---|")
+    print(f"generate_assignment, {len(labs)} labs in one run: {generate_s:.1f} s ({children_cpu_s() - cpu:.1f} s of CPU)")
+    print(f"\n| lab | exercises | one run (nbclient) | autograde {args.students} | its CPU | per submission | scores as expected |")
+    print("|---|---|---|---|---|---|---|")
     total_s, failures = 0.0, []
     for lab in labs:
         source = json.loads((root / "source" / lab / f"{lab}.ipynb").read_text(encoding="utf-8"))
@@ -92,15 +99,15 @@ def main(argv=None) -> int:
             teaching.submit(root, lab, student, notebook)
             expected[student] = score
         once_s = run_once(root / "source" / lab, lab)
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), children_cpu_s()
         teaching.autograde(root, lab)
-        grade_s = time.perf_counter() - start
+        grade_s, grade_cpu_s = time.perf_counter() - start, children_cpu_s() - cpu
         total_s += grade_s
         got = teaching.scores(root, lab)
         wrong = {s: (got.get(s), e) for s, e in expected.items() if got.get(s) != e}
         failures += [f"{lab} {s}: got {g}, expected {e}" for s, (g, e) in wrong.items()]
         n_ex = len(teaching.graded_cells(source))
-        print(f"| `{lab}` | {n_ex} | {once_s:.1f} s | {grade_s:.1f} s | {grade_s / args.students:.2f} s | {'yes' if not wrong else f'NO ({len(wrong)})'} |")
+        print(f"| `{lab}` | {n_ex} | {once_s:.1f} s | {grade_s:.1f} s | {grade_cpu_s:.1f} s | {grade_s / args.students:.2f} s | {'yes' if not wrong else f'NO ({len(wrong)})'} |")
     print(f"\nautograde, {args.students} submissions x {len(labs)} labs: {total_s:.1f} s; course in {root}")
     if not args.keep:
         shutil.rmtree(root, ignore_errors=True)
