@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parent.parent
 CONTRACTS = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["importlinter"]["contracts"]
 
 # The top: code that knows both backends (it chooses, serves or drives a scenario on one).
-FRONT = {"turtlelab.backends", "turtlelab.scenarios", "turtlelab.demo", "turtlelab.cli", "turtlelab.exercises"}
+FRONT = {"turtlelab.backends", "turtlelab.scenarios", "turtlelab.demo", "turtlelab.cli", "turtlelab.exercises", "turtlelab.teaching"}
 BACKENDS = {"turtlelab.sim", "turtlelab.robot"}
 
 

@@ -22,8 +22,14 @@ def practice():
     return practice_lab.build(LABS_DIR / "01_frames.ipynb")
 
 
+def _practice_cell(notebook):
+    """The practice exercise's graded cell (lab 01's own exercises come before it)."""
+    (graded,) = [g for g in teaching.graded_cells(notebook) if g.grade_id == practice_lab.GRADE_ID]
+    return graded
+
+
 def test_graded_cells_find_the_check_its_points_and_the_answer_cell(practice):
-    (graded,) = teaching.graded_cells(practice)
+    graded = _practice_cell(practice)
     assert graded.grade_id == practice_lab.GRADE_ID and graded.points == practice_lab.POINTS
     assert practice["cells"][graded.cell]["metadata"]["nbgrader"]["grade"] is True
     assert "def heading_error" in practice["cells"][graded.answer_cell]["source"]
@@ -34,7 +40,7 @@ def test_a_check_call_names_the_exercise_and_the_function_defined_above(practice
     cells = practice["cells"]
     cells.insert(-1, {"cell_type": "code", "metadata": {"nbgrader": {"solution": True, "grade": False, "grade_id": "other"}}, "source": "def other():\n    pass\n", "outputs": [], "execution_count": None})
     cells[-1]["source"] = 'from turtlelab.exercises import check\ncheck("1.3", heading_error)\n'
-    (graded,) = teaching.graded_cells(practice)
+    graded = _practice_cell(practice)
     assert (graded.exercise_id, graded.function) == ("1.3", "heading_error")
     assert "def heading_error" in cells[graded.answer_cell]["source"]  # the cell defining it, not the nearest
     source = teaching.mistake_source(graded, 2)
@@ -42,7 +48,7 @@ def test_a_check_call_names_the_exercise_and_the_function_defined_above(practice
 
 
 def test_with_answer_appends_to_a_copy_and_the_new_definition_wins(practice):
-    (graded,) = teaching.graded_cells(practice)
+    graded = _practice_cell(practice)
     changed = teaching.with_answer(practice, graded, practice_lab.WRONG_ANSWER)
     text = changed["cells"][graded.answer_cell]["source"]
     assert text.startswith(practice["cells"][graded.answer_cell]["source"].rstrip("\n")) and text.endswith(practice_lab.WRONG_ANSWER)
@@ -87,7 +93,10 @@ def test_a_failing_nbgrader_command_says_what_failed(tmp_path):
 def test_assignments_list_prints_every_graded_cell(tmp_path, capsys):
     (tmp_path / "00_practice.ipynb").write_text(json.dumps(practice_lab.build(LABS_DIR / "01_frames.ipynb")))
     assert main(["assignments", "list", "--labs", str(tmp_path)]) == 0
-    assert capsys.readouterr().out.splitlines()[2] == f"| `00_practice` | — | `{practice_lab.GRADE_ID}` | 2 |"
+    rows = capsys.readouterr().out.splitlines()[2:]
+    lab01 = teaching.graded_cells(LABS_DIR / "01_frames.ipynb")
+    assert len(rows) == len(lab01) + 1 and rows[-1] == f"| `00_practice` | — | `{practice_lab.GRADE_ID}` | 2 |"
+    assert rows[0] == f"| `00_practice` | {lab01[0].exercise_id} | `{lab01[0].grade_id}` | {lab01[0].points:g} |"
 
 
 def test_the_guide_names_every_lab_and_every_exercise_with_its_points():
