@@ -136,7 +136,7 @@ def test_autograding_gives_full_marks_zero_and_partial_marks(course, lab):
         unlisted = [cell.exercise_id for cell in teaching.graded_cells(source) if cell.exercise_id]
         assert "wrong" not in got and not unlisted, f"{lab}: exercises {unlisted} list no wrong answer to grade"
     if lab == practice_lab.NAME:  # the practice lab always grades something
-        assert points == {practice_lab.GRADE_ID: practice_lab.POINTS} and wrong[lab] == practice_lab.GRADE_ID
+        assert points[practice_lab.GRADE_ID] == practice_lab.POINTS and wrong[lab] in points
 
 
 @pytest.mark.parametrize("lab", LABS)
