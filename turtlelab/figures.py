@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from .plotting import plot_robot, plot_scan, plot_trace
+from .plotting.world import plot_robot, plot_scan, plot_trace
 from .spec import LAB_LIMITS
 
 __all__ = ["draw_move_to", "draw_square"]

@@ -7,8 +7,8 @@ import numpy as np
 from matplotlib.patches import Circle as CirclePatch
 from matplotlib.patches import Polygon
 
-from .frames import robot_to_world
-from .spec import BURGER
+from ..frames import robot_to_world
+from ..spec import BURGER
 
 __all__ = ["plot_world", "plot_robot", "plot_trace", "plot_scan", "new_axes"]
 
