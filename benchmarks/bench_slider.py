@@ -34,7 +34,7 @@ def main(argv=None) -> None:
     parser.add_argument("--repeat", type=int, default=15)
     repeat = parser.parse_args(argv).repeat
 
-    from turtlelab.figures import draw_move_to
+    from turtlelab.plotting import draw_move_to
     from turtlelab.scenarios import move_to_panel, simulate_move_to
 
     with contextlib.redirect_stdout(io.StringIO()):  # headless, the panel's display() prints a repr

@@ -1,6 +1,6 @@
 """``turtlelab demo move_to|square``: run a lab scenario in the simulator and write its figure.
 
-The figure is the one the lab draws (``turtlelab.figures``); an animated GIF of the path
+The figure is the one the lab draws (``turtlelab.plotting``); an animated GIF of the path
 is written too when asked for with ``gif=`` and pillow is installed (matplotlib's PillowWriter).
 """
 
@@ -22,7 +22,7 @@ def run_demo(scenario: str, out: str | Path, *, seed: int | None = 0, gif: str |
     """Run ``scenario`` in the simulator, save its figure to ``out`` (and a GIF to ``gif``); returns a summary."""
     from matplotlib.figure import Figure
 
-    from .figures import draw_move_to, draw_square
+    from .plotting import draw_move_to, draw_square
     from .scenarios import simulate_move_to, simulate_square
     from .trajectory import format_results
 

@@ -7,7 +7,7 @@ import numpy as np
 from matplotlib.patches import Polygon, Wedge
 
 from .frames import robot_to_world
-from .plotting.world import new_axes, plot_robot, plot_trace
+from .plotting import new_axes, plot_robot, plot_trace
 from .spec import BURGER
 
 __all__ = ["plot_offset", "plot_parking_run", "plot_offsets_over_time", "plot_sweep"]

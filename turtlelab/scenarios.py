@@ -93,7 +93,7 @@ def simulate_square(
 
 def move_to_panel(*, seed: int | None = 0, noise: bool = True, scenario: MoveToScenario = MOVE_TO, figsize=(10.0, 4.2)):
     """Lab 02's tuning panel: sliders for K_x, K_theta and both limits; each change re-runs and redraws."""
-    from .figures import draw_move_to
+    from .plotting import draw_move_to
     from .widgets import TuningPanel, slider
 
     def simulate(k_x, k_theta, max_linear_mps, max_angular_radps):

@@ -9,7 +9,7 @@ import numpy as np
 from matplotlib.patches import Ellipse
 
 from ..frames import wrap_angle
-from ..plotting.world import plot_trace
+from ..plotting.runs import plot_trace
 from .consistency import chi2_bounds, chi2_quantile, nees
 
 __all__ = ["covariance_ellipse", "plot_localisation", "plot_errors", "plot_nees"]

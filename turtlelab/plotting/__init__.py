@@ -4,11 +4,13 @@ Each ``plot_*`` function draws on the axes ``ax`` it is given (or on a new figur
 returns the axes; each ``draw_*`` function fills a whole figure it is given.
 
 - ``world``: the room, the robot, a scan.
+- ``runs``: the path of a run; lab 02's move_to run and lab 03's square.
 """
 
 from __future__ import annotations
 
-from .world import new_axes, plot_robot, plot_scan, plot_trace, plot_world
+from .runs import draw_move_to, draw_square, plot_trace
+from .world import new_axes, plot_robot, plot_scan, plot_world
 
 __all__ = [
     # the room, the robot, a scan
@@ -16,6 +18,8 @@ __all__ = [
     "plot_world",
     "plot_robot",
     "plot_scan",
-    # a run
+    # runs
     "plot_trace",
+    "draw_move_to",
+    "draw_square",
 ]

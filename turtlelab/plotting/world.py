@@ -1,4 +1,4 @@
-"""Figures of worlds, runs and scans (matplotlib). Each function draws on ``ax`` and returns it."""
+"""Figures of the room, the robot and a scan (matplotlib). Each function draws on ``ax`` and returns it."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from matplotlib.patches import Polygon
 from ..frames import robot_to_world
 from ..spec import BURGER
 
-__all__ = ["plot_world", "plot_robot", "plot_trace", "plot_scan", "new_axes"]
+__all__ = ["plot_world", "plot_robot", "plot_scan", "new_axes"]
 
 
 def new_axes(ax=None, figsize=(6, 5)):
@@ -52,23 +52,6 @@ def plot_robot(pose_WR, ax=None, *, color="tab:blue", spec=BURGER):
     ax.add_patch(Polygon(robot_to_world(spec.footprint, pose_WR), closed=True, fill=False, color=color))
     x, y, theta = pose_WR
     ax.arrow(x, y, 0.08 * np.cos(theta), 0.08 * np.sin(theta), width=0.005, color=color, length_includes_head=True)
-    return ax
-
-
-def plot_trace(trace, ax=None, *, world=None, truth=True, odometry=True, estimate=True):
-    """The path of a run: ground truth, odometry and estimate, with collisions marked."""
-    world = world if world is not None else trace.world
-    ax = plot_world(world, ax) if world is not None else new_axes(ax)
-    if truth and np.isfinite(trace.truth).any():
-        ax.plot(*trace.truth[:, :2].T, color="tab:blue", label="ground truth")
-        plot_robot(trace.truth[-1], ax, color="tab:blue")
-    if odometry and len(trace):
-        ax.plot(*trace.odometry[:, :2].T, "--", color="tab:orange", label="odometry")
-    if estimate and np.isfinite(trace.estimate).any():
-        ax.plot(*trace.estimate[:, :2].T, ":", color="tab:purple", label="estimate")
-    for event in trace.events_of("collision"):
-        ax.plot(*event.detail["pose"][:2], "o", mfc="none", mec="red", ms=12, label="collision")
-    ax.legend(loc="best", fontsize="small")
     return ax
 
 

@@ -1,4 +1,4 @@
-"""The labs' figures: a move_to run (path, speeds, wheel speeds) and the square (Figure 4).
+"""Figures of a run: its path, and the labs' move_to run (path, speeds, wheel speeds) and square (Figure 4).
 
 Each ``draw_*`` function fills a matplotlib ``Figure`` it is given (as
 :class:`turtlelab.widgets.TuningPanel` expects). ``draw_move_to`` returns a ``refresh(trace)``
@@ -11,10 +11,27 @@ import math
 
 import numpy as np
 
-from .plotting.world import plot_robot, plot_scan, plot_trace
-from .spec import LAB_LIMITS
+from ..spec import LAB_LIMITS
+from .world import new_axes, plot_robot, plot_scan, plot_world
 
-__all__ = ["draw_move_to", "draw_square"]
+__all__ = ["plot_trace", "draw_move_to", "draw_square"]
+
+
+def plot_trace(trace, ax=None, *, world=None, truth=True, odometry=True, estimate=True):
+    """The path of a run: ground truth, odometry and estimate, with collisions marked."""
+    world = world if world is not None else trace.world
+    ax = plot_world(world, ax) if world is not None else new_axes(ax)
+    if truth and np.isfinite(trace.truth).any():
+        ax.plot(*trace.truth[:, :2].T, color="tab:blue", label="ground truth")
+        plot_robot(trace.truth[-1], ax, color="tab:blue")
+    if odometry and len(trace):
+        ax.plot(*trace.odometry[:, :2].T, "--", color="tab:orange", label="odometry")
+    if estimate and np.isfinite(trace.estimate).any():
+        ax.plot(*trace.estimate[:, :2].T, ":", color="tab:purple", label="estimate")
+    for event in trace.events_of("collision"):
+        ax.plot(*event.detail["pose"][:2], "o", mfc="none", mec="red", ms=12, label="collision")
+    ax.legend(loc="best", fontsize="small")
+    return ax
 
 
 def draw_move_to(trace, figure, *, goal_W=None, limits=None):
