@@ -5,10 +5,12 @@ returns the axes; each ``draw_*`` function fills a whole figure it is given.
 
 - ``world``: the room, the robot, a scan.
 - ``runs``: the path of a run; lab 02's move_to run and lab 03's square.
+- ``parking``: lab 05's search box and offset on a scan; lab 06's parking runs and sweep.
 """
 
 from __future__ import annotations
 
+from .parking import plot_offset, plot_offsets_over_time, plot_parking_run, plot_sweep
 from .runs import draw_move_to, draw_square, plot_trace
 from .world import new_axes, plot_robot, plot_scan, plot_world
 
@@ -22,4 +24,9 @@ __all__ = [
     "plot_trace",
     "draw_move_to",
     "draw_square",
+    # obstacle offsets and parking
+    "plot_offset",
+    "plot_parking_run",
+    "plot_offsets_over_time",
+    "plot_sweep",
 ]

@@ -6,9 +6,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Polygon, Wedge
 
-from .frames import robot_to_world
-from .plotting import new_axes, plot_robot, plot_trace
-from .spec import BURGER
+from ..frames import robot_to_world
+from ..spec import BURGER
+from .runs import plot_trace
+from .world import new_axes, plot_robot
 
 __all__ = ["plot_offset", "plot_parking_run", "plot_offsets_over_time", "plot_sweep"]
 
