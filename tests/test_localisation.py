@@ -420,7 +420,7 @@ def test_bad_inputs_raise_config_errors_that_name_the_argument(make, message):
 
 
 def test_covariance_ellipse_axes_follow_the_eigenvectors():
-    from turtlelab.localisation.plotting import covariance_ellipse
+    from turtlelab.plotting import covariance_ellipse
 
     c, s = math.cos(0.6), math.sin(0.6)
     R = np.array([[c, -s], [s, c]])
@@ -433,7 +433,7 @@ def test_covariance_ellipse_axes_follow_the_eigenvectors():
 def test_localisation_figures_draw(square_run):
     from matplotlib.figure import Figure
 
-    from turtlelab.localisation.plotting import plot_errors, plot_localisation, plot_nees
+    from turtlelab.plotting import plot_errors, plot_localisation, plot_nees
 
     trace, ekf = square_run
     figure = Figure()

@@ -6,9 +6,13 @@ returns the axes; each ``draw_*`` function fills a whole figure it is given.
 - ``world``: the room, the robot, a scan.
 - ``runs``: the path of a run; lab 02's move_to run and lab 03's square.
 - ``parking``: lab 05's search box and offset on a scan; lab 06's parking runs and sweep.
+- ``ekf``: lab 04's localisation run: covariance ellipses, errors, NEES (loaded on first
+  use: it imports the EKF, and with it filterpy and scipy).
 """
 
 from __future__ import annotations
+
+import importlib
 
 from .parking import plot_offset, plot_offsets_over_time, plot_parking_run, plot_sweep
 from .runs import draw_move_to, draw_square, plot_trace
@@ -29,4 +33,17 @@ __all__ = [
     "plot_parking_run",
     "plot_offsets_over_time",
     "plot_sweep",
+    # localisation (lazy)
+    "covariance_ellipse",
+    "plot_localisation",
+    "plot_errors",
+    "plot_nees",
 ]
+
+_LAZY = {name: "ekf" for name in ("covariance_ellipse", "plot_localisation", "plot_errors", "plot_nees")}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module 'turtlelab.plotting' has no attribute {name!r}")

@@ -9,8 +9,8 @@ import numpy as np
 from matplotlib.patches import Ellipse
 
 from ..frames import wrap_angle
-from ..plotting.runs import plot_trace
-from .consistency import chi2_bounds, chi2_quantile, nees
+from ..localisation.consistency import chi2_bounds, chi2_quantile, nees
+from .runs import plot_trace
 
 __all__ = ["covariance_ellipse", "plot_localisation", "plot_errors", "plot_nees"]
 
