@@ -18,8 +18,8 @@ def path_line(panel):
 
 
 def speed_lines(panel):
-    ax_body = panel.figure.axes[1]
-    v, w = ax_body.lines[0], ax_body.lines[1]
+    ax_v, ax_w = panel.figure.axes[1:3]  # v and w each on their own axes
+    v, w = ax_v.lines[0], ax_w.lines[0]
     return np.asarray(v.get_ydata()), np.asarray(w.get_ydata())
 
 
@@ -72,8 +72,12 @@ def test_refresh_moves_the_lines_without_rebuilding_the_figure(panel):
     assert path_line(panel) == pytest.approx(panel.result.truth[:, :2])
     v, _ = speed_lines(panel)
     assert v == pytest.approx(panel.result.sent[:, 0])
-    # the dashed limit lines follow the limit sliders
+    # the dashed limit lines follow the limit sliders, each on its own axes
     panel.sliders["max_angular_radps"].value = 1.5
-    limits = panel.figure.axes[1].lines[2].get_ydata()
-    assert np.nanmax(limits) == pytest.approx(max(0.16, 1.5)) and np.nanmin(limits) == pytest.approx(-1.5)
+    w_limits = panel.figure.axes[2].lines[1].get_ydata()
+    assert np.nanmax(w_limits) == pytest.approx(1.5) and np.nanmin(w_limits) == pytest.approx(-1.5)
+    panel.sliders["max_linear_mps"].value = 0.1
+    assert np.nanmax(panel.figure.axes[1].lines[1].get_ydata()) == pytest.approx(0.1)
+    # each axes holds its own limit: v's 0.1 m/s is not a flat line near zero on a +-2.5 scale
+    assert 0.1 < panel.figure.axes[1].get_ylim()[1] < 0.2 and panel.figure.axes[2].get_ylim()[1] > 1.5
     assert panel.png().startswith(b"\x89PNG")

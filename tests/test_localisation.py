@@ -445,3 +445,42 @@ def test_localisation_figures_draw(square_run):
     plot_errors(trace, ekf.history, [figure.add_subplot(3, 2, i) for i in (2, 4, 6)])
     nees_ax = plot_nees(trace, ekf.history, figure.add_subplot(3, 2, 3))
     assert len(nees_ax.lines) == 3
+
+
+def test_rerun_with_the_same_noise_is_the_filter_bit_for_bit(square_run):
+    trace, ekf = square_run
+    assert len(ekf.inputs) == len(ekf.history)
+    again = ekf.rerun()
+    np.testing.assert_array_equal(again.history.x, ekf.history.x)
+    np.testing.assert_array_equal(again.history.P, ekf.history.P)
+    np.testing.assert_array_equal(again.history.n_landmarks, ekf.history.n_landmarks)
+
+
+def test_rerun_with_other_noise_is_a_fresh_filter_on_the_same_run():
+    # the oracle: the whole lap simulated again with the other noise (the robot steers by odometry)
+    trace, ekf = run_square(seed=5, laps=1)
+    tight = EkfNoise(range_sigma_m=0.003)
+    _, direct = run_square(seed=5, laps=1, noise=tight)
+    rerun = ekf.rerun(tight)
+    np.testing.assert_allclose(rerun.history.x, direct.history.x, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(rerun.history.P, direct.history.P, rtol=0, atol=1e-15)
+    assert not np.allclose(rerun.history.P, ekf.history.P)  # the noise mattered
+
+
+def test_ekf_tuning_figure_refreshes_in_place():
+    from turtlelab.plotting import draw_ekf_tuning, new_figure
+
+    trace, ekf = run_square(seed=5, laps=1)
+    figure = new_figure((11, 4.6))
+    refresh = draw_ekf_tuning((trace, ekf), figure)
+    ax_path, ax_nees = figure.axes
+    (estimate,) = [line for line in ax_path.lines if line.get_label() == "EKF estimate"]
+    np.testing.assert_array_equal(estimate.get_xydata(), ekf.history.x[:, :2])
+    before = ax_nees.get_title()
+    other = ekf.rerun(EkfNoise(range_sigma_m=0.003))
+    changed = refresh((trace, other))
+    assert estimate in changed and ax_nees.title in changed
+    np.testing.assert_array_equal(estimate.get_xydata(), other.history.x[:, :2])
+    assert ax_nees.get_title() != before and "in the band" in before
+    n_ellipses = sum(1 for p in ax_path.patches if type(p).__name__ == "Ellipse")
+    assert n_ellipses == pytest.approx(trace.duration_s / 2.0, abs=2)  # replaced, not added to

@@ -20,9 +20,7 @@ _GIF_FRAMES = 40
 
 def run_demo(scenario: str, out: str | Path, *, seed: int | None = 0, gif: str | Path | None = None) -> str:
     """Run ``scenario`` in the simulator, save its figure to ``out`` (and a GIF to ``gif``); returns a summary."""
-    from matplotlib.figure import Figure
-
-    from .plotting import draw_move_to, draw_square
+    from .plotting import draw_move_to, draw_square, new_figure
     from .scenarios import simulate_move_to, simulate_square
     from .trajectory import format_results
 
@@ -33,7 +31,7 @@ def run_demo(scenario: str, out: str | Path, *, seed: int | None = 0, gif: str |
         raise ConfigError(f"out must end in .png, .pdf or .svg, got {str(out)!r}")
     if scenario == "move_to":
         trace = simulate_move_to(seed=seed)
-        figure = Figure(figsize=(10.0, 4.2), layout="constrained")
+        figure = new_figure((10.0, 4.2))
         draw_move_to(trace, figure)
         arrived = trace.events_of("arrived")
         truth_error = float(np.hypot(*(trace.truth[-1, :2] - trace.goal_W)))
@@ -43,37 +41,53 @@ def run_demo(scenario: str, out: str | Path, *, seed: int | None = 0, gif: str |
         )
     else:
         trace, results = simulate_square(seed=seed)
-        figure = Figure(figsize=(11.0, 5.0), layout="constrained")
+        figure = new_figure((11.0, 5.0))
         draw_square(trace, results, figure)
         summary = f"square: {trace.duration_s:.1f} s, final odometry drift {1000 * trace.drift_m()[-1]:.1f} mm\n" + format_results(results)
     out.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(out, dpi=110)
     summary += f"\nwrote {out}"
     if gif is not None:
-        write_path_gif(trace, gif)
+        if scenario == "move_to":
+            write_path_gif(trace, gif, title="move_to: turn, then drive to the goal")
+        else:
+            write_path_gif(trace, gif, title="square: 1 m, stop and scan at each corner", goals_W=[r.goal_W for r in results])
         summary += f"\nwrote {gif}"
     return summary
 
 
-def write_path_gif(trace, path: str | Path, *, frames: int = _GIF_FRAMES, fps: int = 10) -> None:
-    """An animated GIF of the run's ground-truth (else odometry) path, ``frames`` frames long."""
+def write_path_gif(trace, path: str | Path, *, frames: int = _GIF_FRAMES, fps: int = 10, title: str = "", goals_W=None) -> None:
+    """An animated GIF of the run's ground-truth (else odometry) path, ``frames`` frames long.
+
+    Each frame shows the room, the goals (``goals_W``, (n, 2); default the trace's ``goal_W``
+    when it has one), the path so far, the robot, the time, and ``title`` above.
+    """
     try:
         import PIL  # noqa: F401
     except ImportError:  # pragma: no cover - pillow ships with matplotlib
         raise MissingExtraError("pillow", "labs", "writing a GIF") from None
     from matplotlib.animation import FuncAnimation, PillowWriter
-    from matplotlib.figure import Figure
 
-    from .plotting import plot_robot, plot_world
+    from .plotting import new_axes, new_figure, plot_robot, plot_world
 
-    path_xy = trace.truth if np.isfinite(trace.truth).all() else trace.odometry
-    figure = Figure(figsize=(4.0, 4.0), dpi=80)
+    known = np.isfinite(trace.truth).all()
+    path_xy = trace.truth if known else trace.odometry
+    if goals_W is None:
+        goal_W = getattr(trace, "goal_W", None)
+        goals_W = [] if goal_W is None else [goal_W]
+    figure = new_figure((4.4, 4.8), dpi=80)
     ax = figure.add_subplot()
     if trace.world is not None:
-        plot_world(trace.world, ax)
+        plot_world(trace.world, ax, show_goals=False)
     else:
-        ax.set_aspect("equal")
-    (line,) = ax.plot([], [], color="tab:blue")
+        new_axes(ax)
+    goals_W = np.asarray(goals_W, dtype=float).reshape(-1, 2)
+    for k, goal in enumerate(goals_W):
+        ax.plot(*goal, "*", ms=13, color="tab:green", label=("goal" if len(goals_W) == 1 else "waypoints") if k == 0 else None)
+    (line,) = ax.plot([], [], color="tab:blue", label="ground truth" if known else "odometry")
+    clock = ax.text(0.03, 0.97, "", transform=ax.transAxes, va="top", ha="left", bbox={"fc": "white", "ec": "0.7", "alpha": 0.9})
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncols=2, fontsize="small", frameon=False)
+    ax.set_title(title, fontsize="medium")
     marks = np.unique(np.linspace(1, len(path_xy), frames).astype(int))
     robot_patches: list = []
 
@@ -82,9 +96,10 @@ def write_path_gif(trace, path: str | Path, *, frames: int = _GIF_FRAMES, fps: i
             patch.remove()
         robot_patches.clear()
         line.set_data(path_xy[:k, 0], path_xy[:k, 1])
+        clock.set_text(f"t = {trace.t_s[k - 1]:5.1f} s")
         before = set(ax.patches)
         plot_robot(path_xy[k - 1], ax)
         robot_patches.extend(p for p in ax.patches if p not in before)
-        return (line,)
+        return (line, clock)
 
     FuncAnimation(figure, frame, frames=marks, blit=False).save(str(path), writer=PillowWriter(fps=fps))

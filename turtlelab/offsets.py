@@ -7,6 +7,8 @@ These are the report's heuristics for steering past an obstacle seen in the LiDA
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -45,6 +47,10 @@ class ClosestPoint(NamedTuple):
     point: np.ndarray
     bearing_rad: float
     beam: int
+
+    def __str__(self) -> str:
+        x, y = self.point
+        return f"beam {self.beam}: {self.distance_m:.3f} m at {math.degrees(self.bearing_rad):+.1f} deg, point ({x:+.3f}, {y:+.3f}) m"
 
 
 def closest_point(scan: Scan, fov_rad: tuple[float, float] = (-np.pi / 2, np.pi / 2), *, frame: str = "robot") -> ClosestPoint | None:

@@ -104,7 +104,7 @@ def move_to_panel(*, seed: int | None = 0, noise: bool = True, scenario: MoveToS
         draw=draw_move_to,
         sliders={
             "k_x": slider(0.8, 0.0, 3.0, 0.05, "K_x [1/s]"),
-            "k_theta": slider(2.5, 0.0, 8.0, 0.1, "K_θ [1/s]"),
+            "k_theta": slider(2.5, 0.0, 30.0, 0.1, "K_θ [1/s]"),  # past 2 / dt = 20: the discrete loop goes unstable
             "max_linear_mps": slider(LAB_LIMITS.max_linear_mps, 0.02, 0.22, 0.01, "v max [m/s]"),
             "max_angular_radps": slider(LAB_LIMITS.max_angular_radps, 0.2, 2.84, 0.02, "ω max [rad/s]"),
         },

@@ -20,17 +20,18 @@ holds the new result, which is how the tests drive it.
 
 from __future__ import annotations
 
+import base64
 import io
+import math
 from collections.abc import Callable
 from typing import Any
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ._validate import finite_float, positive_float
 from .errors import ConfigError
 
-__all__ = ["TuningPanel", "slider"]
+__all__ = ["TuningPanel", "slider", "log_slider"]
 
 
 def _ipywidgets():
@@ -66,6 +67,34 @@ def slider(value: float, min: float, max: float, step: float | None = None, desc
     )
 
 
+def log_slider(value: float, min: float, max: float, description: str = "", *, steps: int = 80):
+    """A slider over [min, max] in equal ratios, for a quantity that spans decades (a noise level).
+
+    Each of its ``steps`` steps multiplies the value by (max / min) ** (1 / steps), so the
+    default sits where its ratio to the ends puts it, not squeezed against one end. Reports
+    only when released. Needs finite 0 < min < max and min <= value <= max.
+    """
+    low, high = positive_float("log_slider min", min), positive_float("log_slider max", max)
+    if not low < high:
+        raise ConfigError(f"log_slider min must be less than max, got min={min!r}, max={max!r}")
+    number = finite_float("log_slider value", value)
+    if not low <= number <= high:
+        raise ConfigError(f"log_slider value must lie in [{min}, {max}], got {value!r}")
+    if not isinstance(steps, int) or steps < 2:
+        raise ConfigError(f"log_slider steps must be an integer >= 2, got {steps!r}")
+    return _ipywidgets().FloatLogSlider(
+        value=number,
+        base=10.0,
+        min=math.log10(low),
+        max=math.log10(high),
+        step=(math.log10(high) - math.log10(low)) / steps,
+        description=description,
+        continuous_update=False,
+        readout_format=".3g",
+        style={"description_width": "initial"},
+    )
+
+
 class TuningPanel:
     """Sliders, a figure and a result kept in step: every slider change re-simulates and redraws."""
 
@@ -87,12 +116,14 @@ class TuningPanel:
             if not widget.description:
                 widget.description = name
             widget.observe(self._on_change, names="value")
-        self.figure = Figure(figsize=figsize, layout="constrained")
+        from .plotting.figure import new_figure
+
+        self.figure = new_figure(figsize)
         self.output = widgets.Output()
         self.result: Any = None
         self.runs = 0
         self._refresh: Callable[[Any], Any] | None = None
-        self._canvas = FigureCanvasAgg(self.figure)
+        self._canvas = self.figure.canvas  # Agg
         self._background = None  # the figure without its changing artists, for blitting
         self._changing: list = []
         self.update()
@@ -155,9 +186,23 @@ class TuningPanel:
 
     @property
     def widget(self):
-        """The whole panel as one ipywidgets box: sliders above the figure."""
+        """The whole panel as one ipywidgets box: the sliders, two to a row, above the figure.
+
+        Each slider gets half the width of the page, so its track is long enough to set
+        with a mouse whatever the number of sliders.
+        """
         widgets = _ipywidgets()
-        return widgets.VBox([widgets.HBox(list(self.sliders.values())), self.output])
+        for widget in self.sliders.values():
+            widget.layout.width = "98%"
+        grid = widgets.GridBox(
+            list(self.sliders.values()),
+            layout=widgets.Layout(grid_template_columns=f"repeat({min(2, len(self.sliders))}, minmax(0, 1fr))", width="100%"),
+        )
+        return widgets.VBox([grid, self.output])
 
     def _repr_mimebundle_(self, **kwargs):
-        return self.widget._repr_mimebundle_(**kwargs)
+        # the live panel for front ends with widgets; its figure as a picture for the others
+        # (a notebook viewer, a page exported without widget state)
+        bundle = self.widget._repr_mimebundle_(**kwargs)
+        bundle["image/png"] = base64.b64encode(self.png()).decode("ascii")
+        return bundle

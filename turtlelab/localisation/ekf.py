@@ -197,11 +197,14 @@ class Ekf:
         self._filter = _ArcEKF(dim_x=3, dim_z=2)
         pose = pose_array("start_pose", start_pose)
         pose[2] = wrap_angle(pose[2])
+        self.start_pose = pose.copy()
         self._filter.x = pose
         self._filter.P = np.diag(np.square(noise.initial_sigma))
         self.history = EkfHistory()
         self.last_detections: Detections | None = None
         self.last_matches: list[Match] = []
+        # what the run() hook was given, step by step: (observation, command, posts found in a new scan or None)
+        self.inputs: list[tuple] = []
         # what the estimator hook remembers between calls
         self._last_odometry_pose: np.ndarray | None = None
         self._last_command: tuple[float, float] = (0.0, 0.0)
@@ -259,11 +262,15 @@ class Ekf:
         )
         self._filter.x[2] = wrap_angle(self._filter.x[2])
 
-    def update_scan(self, scan: Scan) -> list[Match]:
-        """Find posts in ``scan``, pair them with the map, and update with every pair."""
+    def update_scan(self, scan: Scan, detections: Detections | None = None) -> list[Match]:
+        """Find posts in ``scan``, pair them with the map, and update with every pair.
+
+        ``detections``: the posts already found in this very scan, to skip finding them again.
+        """
         if self.landmarks is None:
             return []
-        detections = detect_landmarks(scan, self.detection_radius_m)
+        if detections is None:
+            detections = detect_landmarks(scan, self.detection_radius_m)
         offset = tuple(scan.sensor_offset_m)
         matches = associate(self._filter.x, self._filter.P, detections, self.landmarks, self.noise.R_landmark, self.gate, offset)
         for match in matches:
@@ -289,11 +296,12 @@ class Ekf:
         self._filter.x[2] = wrap_angle(self._filter.x[2])
 
     # ----- the run() estimator hook ----------------------------------------------------------------
-    def __call__(self, obs, sent) -> np.ndarray:
+    def __call__(self, obs, sent, detections: Detections | None = None) -> np.ndarray:
         """One control step: predict to now, update with a new scan (and the IMU), return the pose.
 
         ``sent`` is the command just sent; it drives the *next* prediction when motion="command".
-        A scan is used once (by its stamp); it is applied at the current time.
+        A scan is used once (by its stamp); it is applied at the current time. ``detections``:
+        the posts already found in ``obs.scan`` (a rerun passes them on).
         """
         t = float(obs.t_s)
         if self._last_t_s is not None:
@@ -304,13 +312,35 @@ class Ekf:
                 self.predict_command(*self._last_command, dt)
         n_used = 0
         scan = obs.scan
-        if self.landmarks is not None and scan.stamp_s > self._last_scan_stamp_s:
+        new_scan = self.landmarks is not None and scan.stamp_s > self._last_scan_stamp_s
+        if new_scan:
             self._last_scan_stamp_s = scan.stamp_s
-            n_used = len(self.update_scan(scan))
+            n_used = len(self.update_scan(scan, detections))
         if self.use_imu:
             self.update_yaw(obs.imu.yaw_rad)
         self._last_t_s = t
         self._last_odometry_pose = np.array(obs.odometry.pose, dtype=float)
         self._last_command = (float(sent[0]), float(sent[1]))
         self.history.append(t, self._filter.x, self._filter.P, n_used)
+        self.inputs.append((obs, sent, self.last_detections if new_scan else None))
         return self.x
+
+    def rerun(self, noise: EkfNoise | None = None) -> Ekf:
+        """A new filter with ``noise`` (default: this one's) over the same inputs as this one.
+
+        What a tuning slider needs: when the robot steers by its odometry, its run does not
+        depend on the filter, so another Q and R need only the filter run again, not the robot.
+        Each scan's posts are reused as found. With the same noise the result is this filter's,
+        bit for bit.
+        """
+        other = Ekf(
+            self.start_pose,
+            self.landmarks,
+            self.noise if noise is None else noise,
+            motion=self.motion,
+            use_imu=self.use_imu,
+            detection_radius_m=self.detection_radius_m,
+        )
+        for obs, sent, detections in self.inputs:
+            other(obs, sent, detections)
+        return other

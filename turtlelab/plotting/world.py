@@ -2,21 +2,21 @@
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Circle as CirclePatch
 from matplotlib.patches import Polygon
 
 from ..frames import robot_to_world
 from ..spec import BURGER
+from .figure import new_figure
 
 __all__ = ["plot_world", "plot_robot", "plot_scan", "new_axes"]
 
 
 def new_axes(ax=None, figsize=(6, 5)):
-    """``ax`` if given, else a fresh equal-aspect axes with x/y labels in metres."""
+    """``ax`` if given, else the axes of a new figure (:func:`new_figure`); equal aspect, x/y in metres."""
     if ax is None:
-        _, ax = plt.subplots(figsize=figsize)
+        ax = new_figure(figsize).add_subplot()
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -24,8 +24,13 @@ def new_axes(ax=None, figsize=(6, 5)):
 
 
 def plot_world(world, ax=None, *, show_goals: bool = True):
-    """Walls and box edges as lines, circles as discs, goals as crosses, bays shaded."""
-    ax = new_axes(ax)
+    """Walls and box edges as lines, circles as discs, goals as green crosses, bays shaded green.
+
+    Without ``ax``, a new figure 6 in wide takes the room's proportions.
+    """
+    xmin, ymin, xmax, ymax = world.bounds
+    height_in = min(6.0, max(2.5, 5.2 * (ymax - ymin) / max(xmax - xmin, 1e-9) + 0.9))
+    ax = new_axes(ax, figsize=(6.0, height_in))
     for (x0, y0), (x1, y1) in world.segments:
         ax.plot([x0, x1], [y0, y1], color="k", lw=2, solid_capstyle="round")
     for box in world.boxes:
@@ -37,9 +42,9 @@ def plot_world(world, ax=None, *, show_goals: bool = True):
         ax.annotate(bay.name, bay.center, ha="center", va="center", color="tab:green")
     if show_goals:
         for goal in world.goals.values():
-            ax.plot(*goal.position, "x", color="tab:red")
-            ax.annotate(goal.name, goal.position, textcoords="offset points", xytext=(4, 4), color="tab:red")
-    xmin, ymin, xmax, ymax = world.bounds
+            ax.plot(*goal.position, "x", color="darkgreen")
+            # centred above its mark: a label to the right would run into a bay beside the goal
+            ax.annotate(goal.name, goal.position, textcoords="offset points", xytext=(0, 5), ha="center", va="bottom", color="darkgreen")
     margin = 0.1
     ax.set_xlim(xmin - margin, xmax + margin)
     ax.set_ylim(ymin - margin, ymax + margin)
