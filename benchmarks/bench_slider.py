@@ -13,7 +13,8 @@ For every panel, in the kernel (no browser), the median time of:
   picture of the rest (blitting), then renders the PNG.
 
 The target for a change is 0.1 s in the kernel, so that tuning feels immediate (the browser
-adds the PNG's transfer and decoding).
+adds the PNG's transfer and decoding). Both wall and CPU time are printed: on a shared
+machine the wall time includes waiting for a core, the CPU time is what an idle one takes.
 """
 
 from __future__ import annotations
@@ -27,13 +28,19 @@ import time
 TARGET_S = 0.1
 
 
-def median_time(function, repeat: int) -> float:
-    times = []
+def median_time(function, repeat: int) -> tuple[float, float]:
+    """Median wall time and median CPU time of this process [s] over ``repeat`` calls.
+
+    On a shared machine the wall time includes waiting for a core; the CPU time does not,
+    and is what the change costs on an idle machine (everything here runs in one thread).
+    """
+    walls, cpus = [], []
     for i in range(repeat):
-        start = time.perf_counter()
+        wall, cpu = time.perf_counter(), time.process_time()
         function(i)
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        walls.append(time.perf_counter() - wall)
+        cpus.append(time.process_time() - cpu)
+    return statistics.median(walls), statistics.median(cpus)
 
 
 def lab02(repeat: int):
@@ -145,7 +152,8 @@ def main(argv=None) -> None:
     parser.add_argument("--repeat", type=int, default=15)
     parser.add_argument("--panels", default=",".join(PANELS), help="comma-separated labs, from " + ", ".join(PANELS))
     args = parser.parse_args(argv)
-    print(f"{'panel':<10} {'slider':<9} {'full rebuild':>13} {'one change':>11} {'change/rebuild':>15}  target {1000 * TARGET_S:.0f} ms")
+    print(f"{'':<20} {'full rebuild [ms]':>19} {'one change [ms]':>17}")
+    print(f"{'panel':<10} {'slider':<9} {'wall':>9} {'CPU':>9} {'wall':>8} {'CPU':>8} {'CPU change/rebuild':>19}  target {1000 * TARGET_S:.0f} ms (CPU)")
     for name in args.panels.split(","):
         with contextlib.redirect_stdout(io.StringIO()):  # headless, the panel's display() prints a repr
             panel, rebuild, change, slider = PANELS[name](args.repeat)
@@ -154,8 +162,12 @@ def main(argv=None) -> None:
             panel._refresh, panel._background = None, None
             panel.update()  # the panel as a student gets it: drawn once, then changed
             change_s = median_time(change, args.repeat)
-        verdict = "met" if change_s < TARGET_S else "NOT met"
-        print(f"lab {name:<6} {slider:<9} {1000 * rebuild_s:10.1f} ms {1000 * change_s:8.1f} ms {change_s / rebuild_s:14.2f}x  {verdict}")
+        (rebuild_wall, rebuild_cpu), (change_wall, change_cpu) = rebuild_s, change_s
+        verdict = "met" if change_cpu < TARGET_S else "NOT met"
+        print(
+            f"lab {name:<6} {slider:<9} {1000 * rebuild_wall:9.1f} {1000 * rebuild_cpu:9.1f} {1000 * change_wall:8.1f} {1000 * change_cpu:8.1f}"
+            f" {change_cpu / rebuild_cpu:18.2f}x  {verdict}"
+        )
 
 
 if __name__ == "__main__":

@@ -39,7 +39,7 @@ def plot_localisation(trace, history, ax, *, every_s: float = 2.0, scale: float 
     for line in ax.lines:
         if line.get_label() == "estimate":
             line.set_label("EKF estimate")
-    ax.legend(loc="center", fontsize="small")  # inside the course, where nothing is drawn
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncols=2, fontsize="small", frameon=False)  # below: it hides nothing
     ax.set_title(f"EKF path, {probability:.0%} position ellipses ×{scale:g}")
     return ax
 
@@ -65,7 +65,6 @@ def plot_errors(trace, history, axes):
     axes[-1].set_xlabel("t [s]")
     # above the top plot, where it covers no curve
     axes[0].legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=3, fontsize="small", frameon=False)
-    axes[0].set_title("error against the ground truth", pad=18)
     return axes
 
 
@@ -98,7 +97,7 @@ def draw_ekf_tuning(result, figure, *, probability: float = 0.95, every_s: float
     plot_trace(trace, ax_path, estimate=False, legend=False)
     (estimate_line,) = ax_path.plot(*ekf.history.x[:, :2].T, ":", color="tab:purple", label="EKF estimate")
     ax_path.plot([], [], color="tab:purple", lw=0.8, label=f"{probability:.0%} ellipse ×{scale:g}, every {every_s:g} s")
-    ax_path.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncols=2, fontsize="small", frameon=False)
+    ax_path.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncols=2, fontsize="small", frameon=False)
     ax_path.set_title(f"EKF path, {probability:.0%} position ellipses ×{scale:g}", y=1.0)
     lower, upper = chi2_bounds(3, probability)
     (nees_points,) = ax_nees.semilogy([], [], ".", ms=2, color="tab:purple", label="NEES")
@@ -108,7 +107,7 @@ def draw_ekf_tuning(result, figure, *, probability: float = 0.95, every_s: float
     ax_nees.set_ylim(1e-3, 1e3)  # fixed: a change never rescales, so it never redraws the ticks
     ax_nees.set_xlabel("t [s]")
     ax_nees.set_ylabel("NEES (log scale)")
-    ax_nees.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncols=2, fontsize="small", frameon=False)
+    ax_nees.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncols=2, fontsize="small", frameon=False)
     ellipses: list = []
     truth = trace.truth
 
@@ -118,25 +117,29 @@ def draw_ekf_tuning(result, figure, *, probability: float = 0.95, every_s: float
         estimate_line.set_data(*history.x[:, :2].T)
         for patch in ellipses:
             patch.remove()
-        ellipses[:] = _ellipses_every(history, ax_path, every_s=every_s, scale=scale, probability=probability)
+        ellipses[:] = _ellipses_every(history, ax_path, every_s=every_s, scale=scale, probability=probability, autoscale=False)
         values = nees(truth[: len(history)], history.x, history.P)
         nees_points.set_data(history.t_s, np.clip(values, 1.1e-3, 0.9e3))  # off-scale points on the edge
         inside = float(np.mean((values >= lower) & (values <= upper))) if len(values) else 0.0
         rms_mm = 1000 * float(np.sqrt(np.mean(np.sum((history.x[:, :2] - truth[: len(history), :2]) ** 2, axis=1))))
-        ax_nees.set_title(f"NEES: {inside:.0%} of the steps in the band; RMS position error {rms_mm:.1f} mm", y=1.0)
+        ax_nees.set_title(f"NEES: {inside:.0%} of the steps in the band; RMS error {rms_mm:.1f} mm", y=1.0)
         return [estimate_line, nees_points, ax_nees.title, *ellipses]
 
     refresh(result)
     return refresh
 
 
-def _ellipses_every(history, ax, *, every_s: float, scale: float, probability: float) -> list:
-    """Position ellipses of ``history`` every ``every_s`` seconds, added to ``ax``; returns them."""
+def _ellipses_every(history, ax, *, every_s: float, scale: float, probability: float, autoscale: bool = True) -> list:
+    """Position ellipses of ``history`` every ``every_s`` seconds, added to ``ax``; returns them.
+
+    ``autoscale=False`` leaves the axes' data limits alone (a third of a panel change's drawing).
+    """
+    add = ax.add_patch if autoscale else ax.add_artist
     added = []
     next_t = history.t_s[0] if len(history.t_s) else 0.0
     for k, t in enumerate(history.t_s):
         if t + 1e-9 >= next_t:
             ellipse = covariance_ellipse(history.x[k, :2], scale**2 * history.P[k, :2, :2], probability, color="tab:purple", lw=0.8)
-            added.append(ax.add_patch(ellipse))
+            added.append(add(ellipse))
             next_t = t + every_s
     return added

@@ -146,12 +146,19 @@ def _set_speed_axes(axes, trace, limits) -> bool:
     wheel = _round_up(max(limits.max_wheel_mps, float(np.abs(trace.wheels_mps).max(initial=0.0))), 0.05)
     wanted = ((0.0, duration), (v_bottom - 0.1 * v_top, 1.15 * v_top), (-1.15 * w, 1.15 * w), (-1.15 * wheel, 1.15 * wheel))
     current = (ax_v.get_xlim(), ax_v.get_ylim(), ax_w.get_ylim(), ax_wheels.get_ylim())
-    if np.allclose(wanted, current):
+    if all(_still_fits(new, old) for new, old in zip(wanted, current)):
         return False
     ax_v.set_xlim(*wanted[0])  # shared with the others
     for ax, limits_y in zip(axes, wanted[1:]):
         ax.set_ylim(*limits_y)
     return True
+
+
+def _still_fits(wanted, current) -> bool:
+    """True when the ``current`` range holds the ``wanted`` one and is at most 1.6 times as wide:
+    a slider moved back and forth then keeps its axes (and its fast redraw)."""
+    (w0, w1), (c0, c1) = wanted, current
+    return c0 <= w0 + 1e-12 and w1 <= c1 + 1e-12 and (c1 - c0) <= 1.6 * (w1 - w0) + 1e-12
 
 
 def _limit_xy(t_s, levels) -> tuple[np.ndarray, np.ndarray]:
