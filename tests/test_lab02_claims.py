@@ -15,10 +15,10 @@ SEEDS = range(20)
 
 @pytest.fixture
 def panel_without_drawing(monkeypatch):
-    import turtlelab.figures
+    import turtlelab.plotting
     from turtlelab.widgets import TuningPanel
 
-    monkeypatch.setattr(turtlelab.figures, "draw_move_to", lambda trace, figure: None)
+    monkeypatch.setattr(turtlelab.plotting, "draw_move_to", lambda trace, figure: None)
     monkeypatch.setattr(TuningPanel, "_render", lambda self, changed: None)
     monkeypatch.setattr(TuningPanel, "_show", lambda self: None)
 
