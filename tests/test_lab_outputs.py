@@ -29,6 +29,8 @@ import pytest
 nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")
 
+from turtlelab.teaching import poll_replies_every_second  # noqa: E402
+
 LABS = sorted((Path(__file__).resolve().parents[1] / "labs").glob("*.ipynb"))
 
 MAX_TEXT_LINES = 30  # per cell
@@ -63,7 +65,8 @@ def execute(path: Path):
     nb = nbformat.read(path, as_version=4)
     nb.cells.insert(0, nbformat.v4.new_code_cell(_COUNT_FIGURES))
     nb.cells.append(nbformat.v4.new_code_cell(_REPORT_FIGURES))
-    client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}})
+    poll_replies_every_second()  # nbclient can miss a reply after a cell full of widget messages and wait out its timeout
+    client = nbclient.NotebookClient(nb, timeout=180, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}})
     client.execute()
     setup, *cells, report = nb.cells
     assert not setup.outputs, setup.outputs
