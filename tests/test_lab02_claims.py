@@ -35,7 +35,7 @@ def test_the_self_check_puts_moved_sliders_back(panel_without_drawing):
     from turtlelab.scenarios import move_to_panel
 
     # a student who moved two sliders before running the self-check cell gets them back
-    (self_check,) = [c for c in code_cells("02_move_to.ipynb") if "yours = panel.values()" in c]
+    (self_check,) = [c for c in code_cells("02_move_to.ipynb") if "yours = panel.values()" in c and "def set_sliders" in c]
     panel = move_to_panel(seed=0)
     panel.sliders["k_x"].value = 1.5
     panel.sliders["max_linear_mps"].value = 0.12
