@@ -21,7 +21,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from ._core import FAIL_MARK, PASS_MARK, ExerciseFailed, ExerciseNotDone, Report
+from ._core import FAIL_MARK, PASS_MARK, Exercise, Report
 
 __all__ = ["RunResult", "OutcomeMistake", "OutcomeExercise", "StudentError"]
 
@@ -114,13 +114,7 @@ class OutcomeExercise:
         lines.append(f"  hint:     {mistake.hint if mistake else self.default_hint}")
         return Report(self.exercise_id, False, True, "\n".join(lines), mistake.name if mistake else None)
 
-    def check(self, answer: Callable[..., Any] | None) -> Report:
-        """Print one line on a pass; raise :class:`ExerciseFailed` with the report otherwise."""
-        report = self.evaluate(answer)
-        if not report.passed:
-            raise (ExerciseFailed if report.done else ExerciseNotDone)(report)
-        print(report.text)
-        return report
+    check = Exercise.check  # one line on a pass, ExerciseFailed with the report otherwise
 
     def explain(self, results: Sequence[RunResult]) -> OutcomeMistake | None:
         """The listed mistake whose failure kinds cover most of the failed runs (the first listed on a tie), or None."""
