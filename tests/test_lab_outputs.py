@@ -31,6 +31,8 @@ nbclient = pytest.importorskip("nbclient")
 
 from turtlelab.teaching import poll_replies_every_second  # noqa: E402
 
+pytestmark = pytest.mark.slow  # executes every lab in a fresh kernel: the suite runs it, the other interpreters skip it
+
 LABS = sorted((Path(__file__).resolve().parents[1] / "labs").glob("*.ipynb"))
 
 MAX_TEXT_LINES = 30  # per cell

@@ -24,6 +24,8 @@ from turtlelab import teaching
 from turtlelab.cli import main
 from turtlelab.exercises import exercise
 
+pytestmark = pytest.mark.slow  # nbgrader runs every lab (minutes): the suite runs it, the other interpreters skip it
+
 LABS_DIR = Path(__file__).resolve().parents[2] / "labs"
 LABS = teaching.lab_names(LABS_DIR) + [practice_lab.NAME]
 SOLUTION_REGION = re.compile(r"^[ \t]*### BEGIN SOLUTION.*?^[ \t]*### END SOLUTION[^\n]*\n?", re.M | re.S)
