@@ -33,7 +33,7 @@ def main() -> None:
     scan = robot.scan()
     pose = world.start_pose
     post = landmarks.positions_W[1]
-    offset = turtlelab.BURGER.lidar_offset_m
+    offset = turtlelab.BURGER.lidar_offset_R
     z = landmark_measurement(pose, post, offset)
 
     kf = KalmanFilter(dim_x=3, dim_z=2)

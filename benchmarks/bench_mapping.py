@@ -94,7 +94,7 @@ def main():
     grid = OccupancyGrid.covering(robot.world.bounds, resolution_m)
     ny, nx = grid.shape
     x0, y0 = grid.origin_m
-    sensor = turtlelab.robot_to_world(np.array(scan.sensor_offset_m), pose)
+    sensor = turtlelab.robot_to_world(np.array(scan.lidar_offset_R), pose)
     center = (int(round((sensor[0] - x0) / resolution_m)), int(round((sensor[1] - y0) / resolution_m)))
     shape = (nx + 2, ny + 2)
 

@@ -30,7 +30,7 @@ def bench_world(world, args) -> tuple[int, float, float]:
     """(segment count, dense median [s], broad median [s]) of one scan in ``world``."""
     robot = SimRobot(world, seed=1)
     poses = free_poses(world, robot.spec, 32, seed=7)
-    offset = np.asarray(robot.spec.lidar_offset_m, dtype=float)
+    offset = np.asarray(robot.spec.lidar_offset_R, dtype=float)
     beams = robot.lidar.angle_min_rad + 2.0 * np.pi / args.beams * np.arange(args.beams)
     origins = [robot_to_world(offset, p) for p in poses]
     angles = [p[2] + beams for p in poses]

@@ -63,7 +63,7 @@ def bench_world(world, args) -> None:
     robot = SimRobot(world, seed=1)  # realistic noise on: the scan a lab gets
     lidar, spec = robot.lidar, robot.spec
     poses = free_poses(world, spec, 32, seed=7)
-    offset = np.asarray(spec.lidar_offset_m, dtype=float)
+    offset = np.asarray(spec.lidar_offset_R, dtype=float)
     origins = [robot_to_world(offset, p) for p in poses]
     angles = [p[2] + lidar.beam_angles_rad for p in poses]
 

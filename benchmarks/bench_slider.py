@@ -78,7 +78,7 @@ def lab04(repeat: int):
 
     def lap(noise=EkfNoise()):  # as the lab's square_run(simulated(), noise, laps=1)
         ekf = Ekf(room.start_pose, landmarks, noise)
-        follower = WaypointFollower([room.goals[name].position for name in "ABCD"], labels="ABCD")
+        follower = WaypointFollower([room.goals[name].position_W for name in "ABCD"], labels="ABCD")
         with turtlelab.connect("sim", world="square", seed=3) as robot:
             trace = turtlelab.run(robot, follower, estimator=ekf, max_time_s=follower.max_time_s)
         return trace, ekf

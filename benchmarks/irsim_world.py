@@ -51,14 +51,14 @@ def scene(
     """
     obstacles = []
     for wall in world.walls:
-        obstacles.append({"shape": {"name": "linestring", "vertices": [_xy(wall.start), _xy(wall.end)]}, "state": [0.0, 0.0, 0.0]})
+        obstacles.append({"shape": {"name": "linestring", "vertices": [_xy(wall.start_W), _xy(wall.end_W)]}, "state": [0.0, 0.0, 0.0]})
     for box in world.boxes:
-        length, width = box.size
+        length, width = box.size_m
         obstacles.append(
-            {"shape": {"name": "rectangle", "length": float(length), "width": float(width)}, "state": [*_xy(box.center), float(box.heading_rad)]}
+            {"shape": {"name": "rectangle", "length": float(length), "width": float(width)}, "state": [*_xy(box.center_W), float(box.heading_rad)]}
         )
     for circle in world.circles:
-        obstacles.append({"shape": {"name": "circle", "radius": float(circle.radius)}, "state": [*_xy(circle.center), 0.0]})
+        obstacles.append({"shape": {"name": "circle", "radius": float(circle.radius_m)}, "state": [*_xy(circle.center_W), 0.0]})
     for bay in world.bays.values():
         segments = bay.segments()
         if len(segments):
@@ -82,7 +82,7 @@ def scene(
                 "number": int(lidar.n_beams),
                 "scan_time": float(lidar.period_s),
                 "noise": False,
-                "offset": [*_xy(spec.lidar_offset_m), 0.0],
+                "offset": [*_xy(spec.lidar_offset_R), 0.0],
             }
         ],
     }

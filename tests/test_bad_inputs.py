@@ -82,7 +82,7 @@ def make_scan(**changes):
         ({"angle_increment_rad": 0.0}, r"angle_increment_rad must be finite and non-zero, got 0.0"),
         ({"angle_increment_rad": "1 deg"}, r"angle_increment_rad must be finite and non-zero, got '1 deg'"),
         ({"stamp_s": math.nan}, r"stamp_s must be a finite number, got nan"),
-        ({"sensor_offset_m": (0.0, 1.0, 2.0)}, r"sensor_offset_m must be a point \[x, y\] of 2 finite numbers, got \(0.0, 1.0, 2.0\)"),
+        ({"lidar_offset_R": (0.0, 1.0, 2.0)}, r"lidar_offset_R must be a point \[x, y\] of 2 finite numbers, got \(0.0, 1.0, 2.0\)"),
     ],
 )
 def test_scan_rejects(changes, message):
@@ -91,8 +91,8 @@ def test_scan_rejects(changes, message):
 
 
 def test_a_good_scan_keeps_its_numbers_as_floats():
-    scan = make_scan(range_min_m=0, range_max_m=4, sensor_offset_m=np.array([-0.032, 0.0]))
-    assert (scan.range_min_m, scan.range_max_m, scan.sensor_offset_m) == (0.0, 4.0, (-0.032, 0.0))
+    scan = make_scan(range_min_m=0, range_max_m=4, lidar_offset_R=np.array([-0.032, 0.0]))
+    assert (scan.range_min_m, scan.range_max_m, scan.lidar_offset_R) == (0.0, 4.0, (-0.032, 0.0))
     assert scan.valid.all()
 
 

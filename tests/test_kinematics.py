@@ -90,4 +90,4 @@ def test_jacobians_match_numerical_differentiation(v, w, theta):
 def test_burger_numbers():
     assert BURGER.wheel_radius_m == 0.033
     assert 2 * BURGER.half_track_m == pytest.approx(0.160)
-    assert BURGER.lidar_offset_m == (-0.032, 0.0)
+    assert BURGER.lidar_offset_R == (-0.032, 0.0)

@@ -263,7 +263,7 @@ def run_square(seed, laps=2, motion="odometry", noise=None, use_imu=False):
     world = robot.world
     noise = noise if noise is not None else (EkfNoise() if motion == "odometry" else EkfNoise.for_commands())
     ekf = Ekf(world.start_pose, LandmarkMap.from_world(world), noise, motion=motion, use_imu=use_imu)
-    corners = [world.goals[name].position for name in "ABCD"] * laps
+    corners = [world.goals[name].position_W for name in "ABCD"] * laps
     follower = turtlelab.WaypointFollower(corners, labels="ABCD" * laps)
     trace = turtlelab.run(robot, follower, estimator=ekf, max_time_s=follower.max_time_s)
     return trace, ekf
@@ -315,7 +315,7 @@ def test_an_imu_run_keeps_the_heading():
 def test_without_landmarks_the_filter_follows_odometry_and_grows_uncertain():
     robot = turtlelab.connect(world="square", seed=2)
     ekf = Ekf(robot.world.start_pose, None)
-    trace = turtlelab.run(robot, turtlelab.move_to_controller(robot.world.goals["A"].position), estimator=ekf)
+    trace = turtlelab.run(robot, turtlelab.move_to_controller(robot.world.goals["A"].position_W), estimator=ekf)
     # odometry integrates 10 ms sub-steps; the filter takes each 0.1 s increment as one arc
     np.testing.assert_allclose(trace.estimate[:-1], trace.odometry[:-1], atol=5e-4)
     sigma = ekf.history.sigma

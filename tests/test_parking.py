@@ -40,7 +40,7 @@ def test_locate_bay_recovers_a_moved_bay_from_an_exact_scan(world, start):
     robot = SimRobot(world, start=start, noise=False, seed=0)
     points = robot.scan().points_world(robot.true_pose())
     guess = truth + [0.06, -0.05, 0.1]  # the map is off by 6 cm, 5 cm and 6 degrees
-    fix = locate_bay(points, guess, world.bays["P"].size, gate_m=0.02)
+    fix = locate_bay(points, guess, world.bays["P"].size_m, gate_m=0.02)
     assert fix is not None
     np.testing.assert_allclose(fix.pose, truth, atol=2e-3)
     assert fix.rms_m < 1e-3
@@ -49,8 +49,8 @@ def test_locate_bay_recovers_a_moved_bay_from_an_exact_scan(world, start):
 def test_locate_bay_refuses_a_scan_without_the_bay(world):
     robot = SimRobot(world, start=(0.5, 0.5, math.pi), noise=False, seed=0)  # facing away, bay far
     points = robot.scan().points_world(robot.true_pose())
-    far_points = points[np.hypot(*(points - world.bays["P"].center).T) > 0.5]
-    assert locate_bay(far_points, world.bays["P"].pose, world.bays["P"].size) is None
+    far_points = points[np.hypot(*(points - world.bays["P"].center_W).T) > 0.5]
+    assert locate_bay(far_points, world.bays["P"].pose, world.bays["P"].size_m) is None
 
 
 def test_plan_path_keeps_the_clearance_it_promises(world):
@@ -89,8 +89,8 @@ def test_path_divergence_is_distance_to_the_polyline():
 def test_report_path_runs_along_the_wall_then_into_the_bay(world):
     path = report_path(world.start_pose, world.bays["P"].pose)
     assert path[1, 1] == pytest.approx(world.start_pose[1])  # level with the start: along the wall
-    np.testing.assert_allclose(path[-1], world.bays["P"].center)
-    np.testing.assert_allclose(path[-2], np.asarray(world.bays["P"].center) - (0.45, 0.0))
+    np.testing.assert_allclose(path[-1], world.bays["P"].center_W)
+    np.testing.assert_allclose(path[-2], np.asarray(world.bays["P"].center_W) - (0.45, 0.0))
 
 
 def test_bad_parker_arguments():
@@ -106,10 +106,10 @@ def test_bad_parker_arguments():
 
 def test_perturbed_world_moves_each_shape_a_few_centimetres(world):
     moved = perturbed_world(world, np.random.default_rng(3), shift_m=0.03)
-    for before, after in [(world.boxes[0].center, moved.boxes[0].center), (world.circles[0].center, moved.circles[0].center), (world.bays["P"].center, moved.bays["P"].center)]:
+    for before, after in [(world.boxes[0].center_W, moved.boxes[0].center_W), (world.circles[0].center_W, moved.circles[0].center_W), (world.bays["P"].center_W, moved.bays["P"].center_W)]:
         shift = np.abs(np.subtract(after, before))
         assert np.all(shift <= 0.03) and np.any(shift > 0.0)
-    assert moved.bays["P"].size == world.bays["P"].size
+    assert moved.bays["P"].size_m == world.bays["P"].size_m
 
 
 # ----- the report's scenario, end to end --------------------------------------------------------

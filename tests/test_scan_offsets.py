@@ -66,12 +66,12 @@ def test_lidar_offset_decides_what_is_in_front():
     # but 4.2 cm ahead of the LiDAR too; one 1 cm behind the axle is ahead of the LiDAR only
     angles = np.deg2rad(np.arange(360))
     for x_R, ahead in ((0.01, True), (-0.01, False)):
-        x_S, y_S = x_R - BURGER.lidar_offset_m[0], 0.3
+        x_S, y_S = x_R - BURGER.lidar_offset_R[0], 0.3
         ranges = np.zeros(360)
         beam = int(round(math.degrees(math.atan2(y_S, x_S)))) % 360
         ranges[beam] = math.hypot(x_S, y_S)
-        scan = synthetic_scan(ranges, offset=BURGER.lidar_offset_m)
-        x_exact = ranges[beam] * math.cos(angles[beam]) + BURGER.lidar_offset_m[0]
+        scan = synthetic_scan(ranges, offset=BURGER.lidar_offset_R)
+        x_exact = ranges[beam] * math.cos(angles[beam]) + BURGER.lidar_offset_R[0]
         assert (x_exact > 0) == ahead
         assert (closest_point(scan) is not None) == ahead
         assert closest_point(scan, frame="sensor") is not None

@@ -70,7 +70,7 @@ class Docker:
             raise TypeError(f"step must be a function pose_BR -> (v, w) or None, got {step!r}")
         self.step = step
         self.bay_W = pose_array("bay_guess_W", bay_guess_W)
-        self.size = check_size(bay_size_m)
+        self.bay_size_m = check_size(bay_size_m)
         self.lidar = lidar
         self.still_s = positive_float("still_s", still_s)
         self.fixes = 0
@@ -93,7 +93,7 @@ class Docker:
         fix = locate_bay(
             scan.points_world(obs.pose),
             self.bay_W,
-            self.size,
+            self.bay_size_m,
             window_m=0.10 if first else 0.05,
             window_rad=0.15 if first else 0.05,
             gate_m=gate,

@@ -4,6 +4,9 @@ Notation: ``p_W`` is a point in the world (inertial) frame W, ``p_R`` the same p
 robot frame R, ``pose_WR = [x, y, theta]`` the pose of R in W. The report writes the world
 to robot transform as  ^R p = ^R R_I (^I p - ^I Q),  with ^I Q the robot's position and
 ^R R_I = R_z(theta)^T.
+
+Names say their frame and unit: a point or an offset carries its frame and is in metres
+(``center_W``, ``lidar_offset_R``), a length or a size its unit (``radius_m``, ``size_m``).
 """
 
 from __future__ import annotations

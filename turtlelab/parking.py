@@ -177,7 +177,7 @@ class BayParker:
         give_up_s: float = 10.0,
     ):
         self.bay_guess = pose_array("bay_guess_W", bay_guess_W)
-        self.size = check_size(bay_size_m)
+        self.bay_size_m = check_size(bay_size_m)
         self.spec = instance_of("spec", spec, RobotSpec, "turtlelab.RobotSpec")
         self.lidar = instance_of("lidar", lidar, LidarSpec, "turtlelab.LidarSpec")
         self.limits = instance_of("limits", limits, Limits, "turtlelab.Limits")
@@ -217,7 +217,7 @@ class BayParker:
     def predock_pose(self) -> np.ndarray:
         """(3,) the pose in front of the bay entrance where the approach ends, facing the bay."""
         front = float(self.spec.footprint[:, 0].max())
-        return compose(self.bay, [-(0.5 * self.size[0] + self.predock_gap_m + front), 0.0, 0.0])
+        return compose(self.bay, [-(0.5 * self.bay_size_m[0] + self.predock_gap_m + front), 0.0, 0.0])
 
     # ----- perception --------------------------------------------------------------------------
     def _pose_at(self, stamp_s: float) -> np.ndarray:
@@ -247,7 +247,7 @@ class BayParker:
             fix = locate_bay(
                 points,
                 self.bay_guess if first else self.bay,
-                self.size,
+                self.bay_size_m,
                 window_m=self.window_m if first else 0.05,
                 window_rad=self.window_rad if first else 0.05,
                 gate_m=gate,

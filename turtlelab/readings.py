@@ -70,7 +70,7 @@ class Scan:
     angle_min_rad, angle_increment_rad: beam i at angle_min + i * increment in the sensor frame
     range_min_m, range_max_m: the sensor's valid window [m], finite with 0 <= min < max
     stamp_s: time of the revolution [s]
-    sensor_offset_m: (x, y) of the sensor in the robot frame (the Burger's LiDAR sits 32 mm behind the axle)
+    lidar_offset_R: (x, y) of the LiDAR in the robot frame R [m] (the Burger's sits 32 mm behind the axle)
     """
 
     ranges_m: np.ndarray
@@ -79,7 +79,7 @@ class Scan:
     range_min_m: float
     range_max_m: float
     stamp_s: float
-    sensor_offset_m: tuple[float, float] = (0.0, 0.0)
+    lidar_offset_R: tuple[float, float] = (0.0, 0.0)
 
     def __post_init__(self):
         ranges = np.array(self.ranges_m, dtype=float).reshape(-1)
@@ -102,7 +102,7 @@ class Scan:
             "range_min_m": range_min_m,
             "range_max_m": range_max_m,
             "stamp_s": finite_float("stamp_s", self.stamp_s),
-            "sensor_offset_m": tuple(point_array("sensor_offset_m", self.sensor_offset_m).tolist()),
+            "lidar_offset_R": tuple(point_array("lidar_offset_R", self.lidar_offset_R).tolist()),
         }
         for name, value in checked.items():
             object.__setattr__(self, name, value)
@@ -132,7 +132,7 @@ class Scan:
 
     def points_robot(self) -> np.ndarray:
         """(k, 2) valid returns in the robot frame [m] (sensor points shifted by the mount offset)."""
-        return self.points_sensor() + np.asarray(self.sensor_offset_m, dtype=float)
+        return self.points_sensor() + np.asarray(self.lidar_offset_R, dtype=float)
 
     def points_world(self, pose_WR) -> np.ndarray:
         """(k, 2) valid returns in the world frame, seen from the robot pose ``pose_WR`` [m]."""

@@ -41,6 +41,11 @@ A world is a small TOML file an instructor can edit (see ``turtlelab/worlds/``):
     heading_deg = 90                   # the parked heading; the open side faces the other way
     walls = true                       # optional: build the three-sided box
 
+The file's keys stay short (lengths in metres, headings in degrees); the shapes built from them
+name frame and unit: ``center`` -> ``Box.center_W``, ``size`` -> ``Box.size_m`` and ``Bay.size_m``,
+``radius`` -> ``Circle.radius_m``, ``position`` -> ``Goal.position_W``, ``from``/``to`` ->
+``Wall.start_W``/``Wall.end_W``.
+
 Loading validates everything first and builds the World only at the end, so a bad file is
 an error naming the file, the key and the value, and nothing is half-loaded. Every key is
 optional, but a file must hold at least one (an empty file is refused as a mistake); without
@@ -109,7 +114,7 @@ class World:
         """(C, 3) circles as rows [cx, cy, r]."""
         if not self.circles:
             return np.zeros((0, 3))
-        return np.array([[c.center[0], c.center[1], c.radius] for c in self.circles], dtype=float)
+        return np.array([[c.center_W[0], c.center_W[1], c.radius_m] for c in self.circles], dtype=float)
 
     @cached_property
     def bounds(self) -> tuple[float, float, float, float]:
@@ -119,7 +124,7 @@ class World:
             c = self.circle_array
             points += [c[:, :2] - c[:, 2:], c[:, :2] + c[:, 2:]]
         if self.goals:
-            points.append(np.array([g.position for g in self.goals.values()]))
+            points.append(np.array([g.position_W for g in self.goals.values()]))
         allpoints = np.concatenate(points)
         return (*map(float, allpoints.min(axis=0)), *map(float, allpoints.max(axis=0)))
 
@@ -133,9 +138,9 @@ class World:
         if footprint_collides(self, pose_WR, spec):
             return "puts the robot's footprint inside an obstacle"
         for i, box in enumerate(self.boxes):
-            along, across = world_to_robot(np.asarray(pose_WR[:2], dtype=float), (*box.center, box.heading_rad))
-            if abs(along) <= 0.5 * box.size[0] and abs(across) <= 0.5 * box.size[1]:
-                return f"puts the robot inside box[{i}] at {list(box.center)} (boxes are solid)"
+            along, across = world_to_robot(np.asarray(pose_WR[:2], dtype=float), (*box.center_W, box.heading_rad))
+            if abs(along) <= 0.5 * box.size_m[0] and abs(across) <= 0.5 * box.size_m[1]:
+                return f"puts the robot inside box[{i}] at {list(box.center_W)} (boxes are solid)"
         if self.arena is not None:
             width, height = self.arena
             if not (0.0 < pose_WR[0] < width and 0.0 < pose_WR[1] < height):
@@ -152,7 +157,7 @@ class World:
             return self.start_pose
         if place in self.goals:
             goal = self.goals[place]
-            return np.array([*goal.position, goal.heading_rad or 0.0])
+            return np.array([*goal.position_W, goal.heading_rad or 0.0])
         if place in self.bays:
             return np.asarray(self.bays[place].pose, dtype=float)
         names = sorted(self.goals) + sorted(self.bays)

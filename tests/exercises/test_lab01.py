@@ -61,7 +61,7 @@ def test_the_beam_reference_is_the_scans_own_geometry():
     # one beam by the reference equals that beam of a whole scan turned into the world by Scan
     rng = np.random.default_rng(0)
     ranges = rng.uniform(0.0, 4.0, LDS01.n_beams)
-    scan = Scan(ranges, LDS01.angle_min_rad, LDS01.angle_increment_rad, LDS01.range_min_m, LDS01.range_max_m, 0.0, BURGER.lidar_offset_m)
+    scan = Scan(ranges, LDS01.angle_min_rad, LDS01.angle_increment_rad, LDS01.range_min_m, LDS01.range_max_m, 0.0, BURGER.lidar_offset_R)
     pose = (0.7, -0.2, 2.2)
     one_by_one = np.array([beam_to_world_reference(r, a, pose) for r, a in zip(scan.ranges_m, scan.angles_rad)])
     assert np.array_equal(np.isnan(one_by_one[:, 0]), ~scan.valid)

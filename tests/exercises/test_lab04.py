@@ -32,10 +32,10 @@ def test_the_wrap_cases_do_cross_pi():
     assert case.args[0][2] > 3.1 and x_new[2] < -3.1
 
 
-def _update_forgetting_the_wrap(x, P, z, post_W, R, sensor_offset_R=(-0.032, 0.0)):
+def _update_forgetting_the_wrap(x, P, z, post_W, R, lidar_offset_R=(-0.032, 0.0)):
     # a student's own update: every step right but the bearing of the innovation
-    H = landmark_jacobian(x, post_W, sensor_offset_R)
-    y = z - landmark_measurement(x, post_W, sensor_offset_R)
+    H = landmark_jacobian(x, post_W, lidar_offset_R)
+    y = z - landmark_measurement(x, post_W, lidar_offset_R)
     K = P @ H.T @ np.linalg.inv(H @ P @ H.T + R)
     x_new = x + K @ y
     x_new[2] = wrap_angle(x_new[2])

@@ -31,7 +31,7 @@ def _closest_report_literally(scan):
     for i, (r, a) in enumerate(zip(scan.ranges_m, scan.angles_rad)):
         a = math.atan2(math.sin(a), math.cos(a))
         if -math.pi < a < 0 and r != 0 and scan.range_min_m <= r <= scan.range_max_m:
-            point = np.array([r * math.cos(a), r * math.sin(a)]) + scan.sensor_offset_m
+            point = np.array([r * math.cos(a), r * math.sin(a)]) + scan.lidar_offset_R
             distance = math.hypot(*point)
             if best is None or distance < best.distance_m:
                 best = ClosestPoint(distance, point, math.atan2(point[1], point[0]), i)

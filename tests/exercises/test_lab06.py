@@ -16,13 +16,13 @@ from turtlelab.sim.docking import docking_scenario, run_docking
 
 def _scan_with_one_return(point_R):
     """A scan whose only valid return is at ``point_R`` in the robot frame (the rest 0.0, invalid)."""
-    sensor = np.asarray(point_R, dtype=float) - np.asarray(BURGER.lidar_offset_m)
+    sensor = np.asarray(point_R, dtype=float) - np.asarray(BURGER.lidar_offset_R)
     n = 3600  # 0.1 degree beams, so the return lands within 0.3 mm of the point
     angles = -math.pi + 2 * math.pi * np.arange(n) / n
     ranges = np.zeros(n)
     k = int(np.argmin(np.abs(np.angle(np.exp(1j * (angles - math.atan2(sensor[1], sensor[0])))))))
     ranges[k] = float(np.hypot(*sensor))
-    return Scan(ranges, -math.pi, 2 * math.pi / n, LDS01.range_min_m, LDS01.range_max_m, 0.0, BURGER.lidar_offset_m)
+    return Scan(ranges, -math.pi, 2 * math.pi / n, LDS01.range_min_m, LDS01.range_max_m, 0.0, BURGER.lidar_offset_R)
 
 
 @pytest.mark.parametrize("parking_mode", [False, True])
@@ -76,7 +76,7 @@ def test_6_2_outside_by_is_measured_on_the_footprint():
     bay = scenario.world.bays["P"]
     # the footprint's rearmost corner, in the bay frame, lies behind the entrance by the amount told
     corners_B = world_to_robot(robot_to_world(BURGER.footprint, scenario.start_W), bay.pose)
-    out_cm = 100 * (-corners_B[:, 0].min() - 0.5 * bay.size[0])
+    out_cm = 100 * (-corners_B[:, 0].min() - 0.5 * bay.size_m[0])
     assert result.kind == "outside-entrance" and f"outside the bay by {out_cm:.1f} cm" in result.words
 
 

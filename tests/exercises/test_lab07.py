@@ -20,7 +20,7 @@ def test_7_1_agrees_with_the_packages_grid_on_a_single_valid_beam(pose_WR, beari
     """The oracle: OccupancyGrid.update_points with one beam from the LiDAR to its return."""
     grid = OccupancyGrid((48, 48), 0.05, (-1.2, -1.2))
     grid.log_odds = np.random.default_rng(1).uniform(-2.5, 3.0, grid.shape)  # some cells beyond the clip bounds' reach
-    sensor_W = robot_to_world(np.asarray(BURGER.lidar_offset_m), pose_WR)
+    sensor_W = robot_to_world(np.asarray(BURGER.lidar_offset_R), pose_WR)
     angle = pose_WR[2] + bearing_rad
     hit_W = sensor_W + range_m * np.array([math.cos(angle), math.sin(angle)])
     expected = grid.copy()

@@ -159,7 +159,7 @@ def test_invalid_beams_are_marked_whatever_the_driver_sends(name):
     scan = scan_from_message(lds_scan(name, ranges), stamp_s=2.0)
     assert scan.valid.tolist() == [False, False, False, True, False, True]
     assert np.isnan(scan.ranges_m[1])
-    assert scan.sensor_offset_m == (-0.032, 0.0)
+    assert scan.lidar_offset_R == (-0.032, 0.0)
     # the valid beam at 3 degrees, seen from the robot: 32 mm behind the axle
     np.testing.assert_allclose(scan.points_robot()[0], [math.cos(math.radians(3)) - 0.032, math.sin(math.radians(3))])
 

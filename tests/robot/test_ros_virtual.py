@@ -100,7 +100,7 @@ def test_move_to_and_the_square_reach_their_goals_through_the_protocol(serve, co
     bot = serve(world="square", seed=3)
     with pytest.warns(SimulatorOptionWarning, match="real room"):
         robot = connect(bot, world="square")  # a lab's call, unchanged: the robot stands at the world's start
-    goals = [bot.world.goals[name].position for name in "ABCD"]
+    goals = [bot.world.goals[name].position_W for name in "ABCD"]
     for goal in goals:
         drive_to(robot, goal)
         assert wait_until(lambda: bot.command() == (0.0, 0.0))
@@ -247,7 +247,7 @@ def test_the_scan_arrives_whole_with_invalid_beams_marked(serve, connect, tmp_pa
     bot = serve(world=str(world), noise=False, invalid_range_m=invalid)
     robot = connect(bot)
     scan = robot.scan()
-    assert len(scan) == 360 and scan.sensor_offset_m == (-0.032, 0.0)
+    assert len(scan) == 360 and scan.lidar_offset_R == (-0.032, 0.0)
     expected_m = corridor_ranges_m((0.5 - 0.032, 0.5), scan.angles_rad, 8.0, 1.0)  # the sensor, 32 mm behind the axle
     in_range = expected_m <= 3.5
     assert 0 < in_range.sum() < 360

@@ -85,7 +85,7 @@ def test_turning_into_a_wall_never_passes_it_and_backing_off_works():
 
 
 def drive_square(robot):
-    goals = [robot.world.goals[k].position for k in "ABCD"]
+    goals = [robot.world.goals[k].position_W for k in "ABCD"]
     index = [0]
 
     def controller(obs):
@@ -200,7 +200,7 @@ def test_noisy_scan_statistics_follow_the_datasheet():
 
 
 def test_odometry_heading_comes_from_the_imu():
-    robot = SimRobot("empty", seed=1, noise=SimNoise(gyro_bias_radps=0.0, gyro_noise_density=0.0))
+    robot = SimRobot("empty", seed=1, noise=SimNoise(gyro_bias_radps=0.0, gyro_noise_density_radps_rthz=0.0))
     robot.drive(0.0, 1.0)
     robot.sleep(2.0)
     # wheel slip and calibration errors do not reach a heading taken from an ideal gyro
@@ -274,7 +274,7 @@ def test_a_collision_after_place_is_a_new_event():
 def test_gyro_reads_rate_plus_bias_plus_noise():
     from dataclasses import replace
 
-    noise = replace(SimNoise.off(), gyro_noise_density=0.002, gyro_bias_radps=0.01)
+    noise = replace(SimNoise.off(), gyro_noise_density_radps_rthz=0.002, gyro_bias_radps=0.01)
     robot = SimRobot("empty", seed=3, noise=noise)
     robot.drive(0.0, 1.0)
     rates = []

@@ -74,7 +74,7 @@ def worlds(draw):
     world = World("random", walls=tuple(walls), boxes=tuple(boxes), circles=tuple(circles))
     for _ in range(50):
         start = np.array([draw(st.floats(0.11, width - 0.11)), draw(st.floats(0.11, height - 0.11)), draw(st.floats(-3.1, 3.1))])
-        inside_a_box = any(np.all(np.abs(np.linalg.solve(np.array([[math.cos(b.heading_rad), -math.sin(b.heading_rad)], [math.sin(b.heading_rad), math.cos(b.heading_rad)]]), start[:2] - b.center)) <= np.array(b.size) / 2) for b in boxes)
+        inside_a_box = any(np.all(np.abs(np.linalg.solve(np.array([[math.cos(b.heading_rad), -math.sin(b.heading_rad)], [math.sin(b.heading_rad), math.cos(b.heading_rad)]]), start[:2] - b.center_W)) <= np.array(b.size_m) / 2) for b in boxes)
         if not inside_a_box and footprint_clearance_m(world, start, BURGER) > 0.0:
             return world, start
     return World("open", walls=tuple(walls[:4])), np.array([width / 2, height / 2, 0.0])
@@ -100,7 +100,7 @@ def test_no_pose_along_any_arc_overlaps_a_shape(world_start, plan, fast):
             assert miss < spacing + 1e-9, f"the robot left its commanded arc: {pose} -> {end} with ({v}, {w})"
             deep = footprints_touch(world, passed, BURGER, -OVERLAP_M)
             assert not deep.any(), f"pose {passed[deep][0]} overlaps a shape by more than 1 mm (step from {pose}, command ({v}, {w}))"
-            assert 0.0 < end[0] < world.walls[1].start[0] and 0.0 < end[1] < world.walls[2].start[1]  # still in the arena
+            assert 0.0 < end[0] < world.walls[1].start_W[0] and 0.0 < end[1] < world.walls[2].start_W[1]  # still in the arena
             pose = end
 
 

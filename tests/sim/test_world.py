@@ -14,22 +14,22 @@ def test_shipped_worlds_load():
     assert "P" in parking.bays and parking.boxes and parking.circles
     bay = parking.bays["P"]
     # the bay is tight but fits the Burger's 0.146 m x 0.21 m footprint
-    assert 0.21 < bay.size[1] <= 0.32
+    assert 0.21 < bay.size_m[1] <= 0.32
     square = load_world("square")
-    corners = np.array([square.goals[k].position for k in "ABCD"])
+    corners = np.array([square.goals[k].position_W for k in "ABCD"])
     sides = np.linalg.norm(np.diff(np.vstack([corners, corners[:1]]), axis=0), axis=1)
     np.testing.assert_allclose(sides, 1.0)
 
 
 def test_bay_walls_leave_the_entrance_open():
     bay = load_world("parking").bays["P"]
-    depth, width = bay.size
+    depth, width = bay.size_m
     # from the parked pose: the back wall ahead, the side walls left and right, nothing behind
     angles = bay.heading_rad + np.array([0.0, math.pi / 2, -math.pi / 2, math.pi])
-    seen = cast_rays(bay.center, angles, bay.segments(), np.zeros((0, 3)))
+    seen = cast_rays(bay.center_W, angles, bay.segments(), np.zeros((0, 3)))
     np.testing.assert_allclose(seen, [depth / 2, width / 2, width / 2, math.inf])
-    assert bay.contains([bay.center]).tolist() == [True]
-    assert bay.contains([np.array(bay.center) + (0.0, width)]).tolist() == [False]
+    assert bay.contains([bay.center_W]).tolist() == [True]
+    assert bay.contains([np.array(bay.center_W) + (0.0, width)]).tolist() == [False]
 
 
 def test_unknown_name_suggests_a_close_one():

@@ -225,12 +225,12 @@ ROBOT_TO_WORLD = Exercise(
 
 
 # ----- 1.4 a LiDAR beam in the world --------------------------------------------------------------
-LIDAR_OFFSET_R = np.asarray(BURGER.lidar_offset_m, dtype=float)  # (-0.032, 0): 32 mm behind the axle
+LIDAR_OFFSET_R = np.asarray(BURGER.lidar_offset_R, dtype=float)  # (-0.032, 0): 32 mm behind the axle
 
 
 def beam_to_world_reference(range_m, angle_rad, pose_WR):
     """The world point (2,) of one LiDAR return, NaN (2,) for an invalid range: the package's Scan does it."""
-    scan = Scan(np.array([range_m], dtype=float), angle_rad, 1.0, LDS01.range_min_m, LDS01.range_max_m, 0.0, BURGER.lidar_offset_m)
+    scan = Scan(np.array([range_m], dtype=float), angle_rad, 1.0, LDS01.range_min_m, LDS01.range_max_m, 0.0, BURGER.lidar_offset_R)
     points = scan.points_world(pose_WR)
     return points[0] if len(points) else np.full(2, np.nan)
 

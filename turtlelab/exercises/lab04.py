@@ -21,7 +21,7 @@ from ._core import Case, Exercise, Mistake, same_answer
 
 __all__ = ["EXERCISES"]
 
-LIDAR_R = tuple(BURGER.lidar_offset_m)  # (-0.032, 0.0): the LiDAR in the robot frame [m]
+LIDAR_OFFSET_R = tuple(BURGER.lidar_offset_R)  # (-0.032, 0.0): the LiDAR in the robot frame [m]
 
 
 def _pose(x, y, theta):
@@ -133,22 +133,22 @@ MOTION_JACOBIAN = Exercise(
 # ----- 4.2 the measurement h(x) and its Jacobian H ----------------------------------------------
 
 
-def _range_bearing(pose, post_W, sensor_offset_R=LIDAR_R):
-    return landmark_measurement(pose, post_W, sensor_offset_R), landmark_jacobian(pose, post_W, sensor_offset_R)
+def _range_bearing(pose, post_W, lidar_offset_R=LIDAR_OFFSET_R):
+    return landmark_measurement(pose, post_W, lidar_offset_R), landmark_jacobian(pose, post_W, lidar_offset_R)
 
 
-def _rb_no_offset(pose, post_W, sensor_offset_R=LIDAR_R):
+def _rb_no_offset(pose, post_W, lidar_offset_R=LIDAR_OFFSET_R):
     return _range_bearing(pose, post_W, (0.0, 0.0))
 
 
-def _rb_offset_backwards(pose, post_W, sensor_offset_R=LIDAR_R):
-    return _range_bearing(pose, post_W, (-sensor_offset_R[0], -sensor_offset_R[1]))
+def _rb_offset_backwards(pose, post_W, lidar_offset_R=LIDAR_OFFSET_R):
+    return _range_bearing(pose, post_W, (-lidar_offset_R[0], -lidar_offset_R[1]))
 
 
-def _rb_offset_not_rotated(pose, post_W, sensor_offset_R=LIDAR_R):
+def _rb_offset_not_rotated(pose, post_W, lidar_offset_R=LIDAR_OFFSET_R):
     # s_W = [x, y] + s_R, as if the robot always faced +x
     x, y, theta = pose
-    sensor_W = np.array([x, y]) + np.asarray(sensor_offset_R)
+    sensor_W = np.array([x, y]) + np.asarray(lidar_offset_R)
     dx, dy = np.asarray(post_W) - sensor_W
     q = dx * dx + dy * dy
     h = np.array([np.sqrt(q), wrap_angle(np.arctan2(dy, dx) - theta)])
@@ -156,36 +156,36 @@ def _rb_offset_not_rotated(pose, post_W, sensor_offset_R=LIDAR_R):
     return h, H
 
 
-def _rb_world_bearing(pose, post_W, sensor_offset_R=LIDAR_R):
-    h, H = _range_bearing(pose, post_W, sensor_offset_R)
+def _rb_world_bearing(pose, post_W, lidar_offset_R=LIDAR_OFFSET_R):
+    h, H = _range_bearing(pose, post_W, lidar_offset_R)
     h[1] = wrap_angle(h[1] + pose[2])
     H[1, 2] += 1.0
     return h, H
 
 
-def _rb_unwrapped(pose, post_W, sensor_offset_R=LIDAR_R):
-    h, H = _range_bearing(pose, post_W, sensor_offset_R)
+def _rb_unwrapped(pose, post_W, lidar_offset_R=LIDAR_OFFSET_R):
+    h, H = _range_bearing(pose, post_W, lidar_offset_R)
     c, s = np.cos(pose[2]), np.sin(pose[2])
-    sensor_W = pose[:2] + np.array([c * sensor_offset_R[0] - s * sensor_offset_R[1], s * sensor_offset_R[0] + c * sensor_offset_R[1]])
+    sensor_W = pose[:2] + np.array([c * lidar_offset_R[0] - s * lidar_offset_R[1], s * lidar_offset_R[0] + c * lidar_offset_R[1]])
     dx, dy = np.asarray(post_W) - sensor_W
     h[1] = np.arctan2(dy, dx) - pose[2]
     return h, H
 
 
-def _rb_landmark_sign(pose, post_W, sensor_offset_R=LIDAR_R):
-    h, H = _range_bearing(pose, post_W, sensor_offset_R)
+def _rb_landmark_sign(pose, post_W, lidar_offset_R=LIDAR_OFFSET_R):
+    h, H = _range_bearing(pose, post_W, lidar_offset_R)
     H[:, :2] *= -1.0  # the derivative with respect to the post, not the robot
     return h, H
 
 
-def _rb_H_without_offset(pose, post_W, sensor_offset_R=LIDAR_R):
-    h, _ = _range_bearing(pose, post_W, sensor_offset_R)
+def _rb_H_without_offset(pose, post_W, lidar_offset_R=LIDAR_OFFSET_R):
+    h, _ = _range_bearing(pose, post_W, lidar_offset_R)
     _, H = _range_bearing(pose, post_W, (0.0, 0.0))
     return h, H
 
 
-def _rb_degrees(pose, post_W, sensor_offset_R=LIDAR_R):
-    h, H = _range_bearing(pose, post_W, sensor_offset_R)
+def _rb_degrees(pose, post_W, lidar_offset_R=LIDAR_OFFSET_R):
+    h, H = _range_bearing(pose, post_W, lidar_offset_R)
     h[1] = np.degrees(h[1])
     return h, H
 
@@ -195,16 +195,16 @@ RANGE_BEARING = Exercise(
     "range and bearing to a post, h(x), and its Jacobian H",
     reference=_range_bearing,
     cases=[
-        Case((_pose(1.0, 1.0, np.pi / 2), np.array([1.0, 2.9]), LIDAR_R), "a post 1.9 m straight ahead"),
-        Case((_pose(0.8, 0.6, 2.9), np.array([0.0, 1.5]), LIDAR_R), "a post ahead on the left"),
-        Case((_pose(0.5, 0.5, 0.3), np.array([1.5, -0.2]), LIDAR_R), "a post ahead on the right"),
-        Case((_pose(0.0, 0.0, 3.0), np.array([-1.0, -0.2]), LIDAR_R), "atan2(dy, dx) - theta leaves (-pi, pi]"),
-        Case((_pose(1.0, 0.0, -3.1), np.array([-0.5, 0.1]), LIDAR_R), "theta near -pi"),
-        Case((_pose(0.0, 0.0, 0.0), np.array([-1.0, 0.05]), LIDAR_R), "a post behind: bearing near +-180 deg"),
+        Case((_pose(1.0, 1.0, np.pi / 2), np.array([1.0, 2.9]), LIDAR_OFFSET_R), "a post 1.9 m straight ahead"),
+        Case((_pose(0.8, 0.6, 2.9), np.array([0.0, 1.5]), LIDAR_OFFSET_R), "a post ahead on the left"),
+        Case((_pose(0.5, 0.5, 0.3), np.array([1.5, -0.2]), LIDAR_OFFSET_R), "a post ahead on the right"),
+        Case((_pose(0.0, 0.0, 3.0), np.array([-1.0, -0.2]), LIDAR_OFFSET_R), "atan2(dy, dx) - theta leaves (-pi, pi]"),
+        Case((_pose(1.0, 0.0, -3.1), np.array([-0.5, 0.1]), LIDAR_OFFSET_R), "theta near -pi"),
+        Case((_pose(0.0, 0.0, 0.0), np.array([-1.0, 0.05]), LIDAR_OFFSET_R), "a post behind: bearing near +-180 deg"),
         Case((_pose(0.2, -0.3, 1.0), np.array([1.0, 1.0]), (0.05, -0.02)), "a sensor mounted off the centre line"),
         Case((_pose(0.2, -0.3, 1.0), np.array([1.0, 1.0]), (0.0, 0.0)), "a sensor on the axle"),
     ],
-    arg_names=("pose", "post_W", "sensor_offset_R"),
+    arg_names=("pose", "post_W", "lidar_offset_R"),
     mistakes=[
         Mistake(
             "offset forgotten",
@@ -255,22 +255,22 @@ RANGE_BEARING = Exercise(
 # ----- 4.3 one EKF update ---------------------------------------------------------------------
 
 
-def _ekf_update(x, P, z, post_W, R, sensor_offset_R=LIDAR_R):
+def _ekf_update(x, P, z, post_W, R, lidar_offset_R=LIDAR_OFFSET_R):
     """filterpy's EKF update (Joseph form), with the bearing innovation wrapped: the package's filter."""
     ekf = ExtendedKalmanFilter(dim_x=3, dim_z=2)
     ekf.x, ekf.P = np.array(x, dtype=float), np.array(P, dtype=float)
-    args = (np.asarray(post_W, dtype=float), sensor_offset_R)
+    args = (np.asarray(post_W, dtype=float), lidar_offset_R)
     ekf.update(np.asarray(z, dtype=float), HJacobian=landmark_jacobian, Hx=landmark_measurement, R=np.asarray(R, dtype=float), args=args, hx_args=args, residual=residual_range_bearing)
     x_new = np.array(ekf.x, dtype=float)
     x_new[2] = wrap_angle(x_new[2])
     return x_new, np.array(ekf.P, dtype=float)
 
 
-def _update_with(x, P, z, post_W, R, sensor_offset_R, *, wrap_y=True, flip_y=False, with_R=True, invert_S=True, P_rule="right", wrap_x=True):
+def _update_with(x, P, z, post_W, R, lidar_offset_R, *, wrap_y=True, flip_y=False, with_R=True, invert_S=True, P_rule="right", wrap_x=True):
     """The textbook update, with one piece changed at a time to write the common mistakes."""
     x, P, R = np.asarray(x, dtype=float), np.asarray(P, dtype=float), np.asarray(R, dtype=float)
-    h = landmark_measurement(x, post_W, sensor_offset_R)
-    H = landmark_jacobian(x, post_W, sensor_offset_R)
+    h = landmark_measurement(x, post_W, lidar_offset_R)
+    H = landmark_jacobian(x, post_W, lidar_offset_R)
     y = np.asarray(z, dtype=float) - h
     if flip_y:
         y = -y
@@ -291,7 +291,7 @@ def _update_with(x, P, z, post_W, R, sensor_offset_R, *, wrap_y=True, flip_y=Fal
 
 
 def _mistake_update(**changes):
-    return lambda x, P, z, post_W, R, sensor_offset_R=LIDAR_R: _update_with(x, P, z, post_W, R, sensor_offset_R, **changes)
+    return lambda x, P, z, post_W, R, lidar_offset_R=LIDAR_OFFSET_R: _update_with(x, P, z, post_W, R, lidar_offset_R, **changes)
 
 
 _P0 = np.diag([0.05**2, 0.05**2, 0.05**2])
@@ -299,9 +299,9 @@ _P_CORRELATED = np.array([[0.0025, 0.0012, 0.0004], [0.0012, 0.0016, -0.0003], [
 _R = np.diag([0.015**2, 0.01**2])
 
 
-def _z_near(pose, post_W, d_range_m, d_bearing_rad, sensor_offset_R=LIDAR_R):
+def _z_near(pose, post_W, d_range_m, d_bearing_rad, lidar_offset_R=LIDAR_OFFSET_R):
     """A measurement near what the pose predicts: h(x) + [d_range, d_bearing], the bearing wrapped."""
-    h = landmark_measurement(pose, post_W, sensor_offset_R)
+    h = landmark_measurement(pose, post_W, lidar_offset_R)
     return np.array([h[0] + d_range_m, wrap_angle(h[1] + d_bearing_rad)])
 
 
@@ -321,7 +321,7 @@ EKF_UPDATE = Exercise(
         Case((_x_ahead, _P0, _z_near(_x_ahead, [1.8, 0.9], 0.05, -0.04), np.array([1.8, 0.9]), np.diag([1.0, 1.0])), "a very noisy sensor: R much larger than P"),
         Case((_x_ahead, _P0, _z_near(_x_ahead, [1.8, 0.9], 0.05, -0.04, (0.0, 0.0)), np.array([1.8, 0.9]), _R, (0.0, 0.0)), "a sensor on the axle"),
     ],
-    arg_names=("x", "P", "z", "post_W", "R", "sensor_offset_R"),
+    arg_names=("x", "P", "z", "post_W", "R", "lidar_offset_R"),
     mistakes=[
         Mistake(
             "innovation not wrapped",

@@ -26,7 +26,7 @@ from ._core import Case, Exercise, Mistake, same_answer
 
 __all__ = ["EXERCISES"]
 
-LIDAR_R = tuple(BURGER.lidar_offset_m)  # (-0.032, 0.0): the LiDAR in the robot frame [m]
+LIDAR_OFFSET_R = tuple(BURGER.lidar_offset_R)  # (-0.032, 0.0): the LiDAR in the robot frame [m]
 
 
 @dataclass(frozen=True, repr=False)
@@ -46,7 +46,7 @@ def _scan(beams: dict[int, float], *, n: int = 360, angle_min_rad: float = 0.0, 
         ranges[index % n] = value
     start = "beam 0 forward" if angle_min_rad == 0.0 else f"beam 0 at {math.degrees(angle_min_rad):+.0f} deg"
     summary = f"{start}, {360 / n:g} deg apart, {background_m:g} m all round but"
-    return _CaseScan(ranges, angle_min_rad, 2.0 * math.pi / n, LDS01.range_min_m, LDS01.range_max_m, 0.0, LIDAR_R, summary)
+    return _CaseScan(ranges, angle_min_rad, 2.0 * math.pi / n, LDS01.range_min_m, LDS01.range_max_m, 0.0, LIDAR_OFFSET_R, summary)
 
 
 def _post(first: int, last: int, range_m: float) -> dict[int, float]:
@@ -66,7 +66,7 @@ def _closest_from(scan, keep, fov=(-math.pi / 2, math.pi / 2), *, from_sensor=Fa
     ranges, angles = scan.ranges_m, scan.angles_rad
     with np.errstate(invalid="ignore"):  # inf * cos(90 deg) is NaN: the mistakes keep such beams
         points_S = np.column_stack([ranges * np.cos(angles), ranges * np.sin(angles)])
-        points = points_S if from_sensor else points_S + np.asarray(scan.sensor_offset_m)
+        points = points_S if from_sensor else points_S + np.asarray(scan.lidar_offset_R)
         bearing = wrap_angle(angles) if fov_from_beam else np.arctan2(points[:, 1], points[:, 0])
         candidates = np.flatnonzero(keep & (bearing > fov[0]) & (bearing < fov[1]))
         distance = np.hypot(points[:, 0], points[:, 1])
@@ -141,7 +141,7 @@ CLOSEST_POINT = Exercise(
         ),
         Mistake(
             "offset forgotten",
-            "the LiDAR sits 32 mm behind the axle: add scan.sensor_offset_m to each point (sensor -> robot frame), "
+            "the LiDAR sits 32 mm behind the axle: add scan.lidar_offset_R to each point (sensor -> robot frame), "
             "then measure distance and bearing from the axle.",
             _cp_sensor_frame,
         ),
@@ -192,7 +192,7 @@ def _box_one_sided(point_R, box):
 
 def _box_from_lidar(point_R, box):
     x, y = point_R
-    x_S = x - LIDAR_R[0]  # the point seen from the LiDAR
+    x_S = x - LIDAR_OFFSET_R[0]  # the point seen from the LiDAR
     return bool(0.0 < x_S < box.th_x_m and abs(y) < box.th_y_m)
 
 

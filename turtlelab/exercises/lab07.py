@@ -15,17 +15,17 @@ __all__ = ["EXERCISES", "update_beam", "found_share"]
 
 RANGE_MIN_M = LDS01.range_min_m  # 0.12 m
 RANGE_MAX_M = LDS01.range_max_m  # 3.5 m
-LIDAR_OFFSET_M = BURGER.lidar_offset_m  # (-0.032, 0): the LiDAR sits 32 mm behind the axle
+LIDAR_OFFSET_R = BURGER.lidar_offset_R  # (-0.032, 0): the LiDAR sits 32 mm behind the axle
 
 
 # ----- 7.1 the log-odds update along one beam ----------------------------------------------------
-def _beam_cells(grid, pose_WR, bearing_rad, length_m, offset_m=LIDAR_OFFSET_M, heading=True):
+def _beam_cells(grid, pose_WR, bearing_rad, length_m, offset_R=LIDAR_OFFSET_R, heading=True):
     """(ix, iy) of the cells the beam crosses, from the LiDAR's cell to the cell at ``length_m``."""
     x, y, theta = (float(v) for v in pose_WR)
     turn = theta if heading else 0.0
     c, s = math.cos(turn), math.sin(turn)
     # the LiDAR in the world: p_W = t + R(theta) p_R, with p_R the mount offset
-    sensor_W = np.array([x + c * offset_m[0] - s * offset_m[1], y + s * offset_m[0] + c * offset_m[1]])
+    sensor_W = np.array([x + c * offset_R[0] - s * offset_R[1], y + s * offset_R[0] + c * offset_R[1]])
     angle = turn + float(bearing_rad)
     end_W = sensor_W + length_m * np.array([math.cos(angle), math.sin(angle)])
     # continuous cell units u = (p - origin) / resolution; the cell holding u is floor(u)
@@ -67,7 +67,7 @@ def update_beam(grid, pose_WR, bearing_rad, range_m):
     return _update(grid, ix, iy, hit, l_free=grid.sensor.l_free, l_occ=grid.sensor.l_occ)
 
 
-def _mistake_71(*, offset=LIDAR_OFFSET_M, heading=True, clamp=True, hit_free=False, max_range_hit=False, probabilities=False, skip_first=False, invalid_hits=False, swap=False):
+def _mistake_71(*, offset=LIDAR_OFFSET_R, heading=True, clamp=True, hit_free=False, max_range_hit=False, probabilities=False, skip_first=False, invalid_hits=False, swap=False):
     """A wrong beam update, written as the reference with one thing changed."""
 
     def update(grid, pose_WR, bearing_rad, range_m):
@@ -170,7 +170,7 @@ EXERCISE_7_1 = _GridExercise(
         Mistake("hit-free", "the cell of the return is occupied: add l_occ there, not l_free (it is the last cell of the beam).", _mistake_71(hit_free=True)),
         Mistake("max-range-occupied", "a beam with nothing within range (inf, or beyond 3.5 m) hit nothing: clear the cells along 3.5 m, mark none occupied.", _mistake_71(max_range_hit=True)),
         Mistake("probabilities", "add log-odds, not probabilities: l_free = logit(p_miss) = -0.405 and l_occ = logit(p_hit) = +0.847 (grid.sensor.l_free, l_occ).", _mistake_71(probabilities=True)),
-        Mistake("no-offset", "the beam starts at the LiDAR, 32 mm behind the axle (BURGER.lidar_offset_m), turned with the robot: p_W = t + R(theta) (-0.032, 0).", _mistake_71(offset=(0.0, 0.0))),
+        Mistake("no-offset", "the beam starts at the LiDAR, 32 mm behind the axle (BURGER.lidar_offset_R), turned with the robot: p_W = t + R(theta) (-0.032, 0).", _mistake_71(offset=(0.0, 0.0))),
         Mistake("no-heading", "the beam's direction in the world is theta + bearing_rad, and the LiDAR offset turns with the robot too: add the pose's heading.", _mistake_71(heading=False)),
         Mistake("skips-sensor-cell", "off by one cell: the LiDAR's own cell is the first cell of the beam and is free too (traverse_cells starts there).", _mistake_71(skip_first=True)),
         Mistake("invalid-not-skipped", "skip invalid beams (NaN, 0.0, below 0.12 m): the LDS-01 reports a failed measurement as 0.0, which is no return at the sensor.", _mistake_71(invalid_hits=True)),

@@ -57,7 +57,7 @@ def look_around(robot, world_map, *, scans: int = 5, period_s: float = 0.2, radi
             robot.sleep(period_s)
         scan = robot.scan()
         detections = detect_landmarks(scan, radius_m=radius_m)
-        centres_W = robot_to_world(detections.centres_sensor + np.asarray(scan.sensor_offset_m), pose_WR).reshape(-1, 2)
+        centres_W = robot_to_world(detections.centres_sensor + np.asarray(scan.lidar_offset_R), pose_WR).reshape(-1, 2)
         taken.append(scan)
         found.append(detections)
         centres.append(centres_W)
@@ -72,7 +72,7 @@ def square_course(robot, world_map, noise: EkfNoise = EkfNoise(), *, laps: int =
     stopped when the run ends (the ``with robot`` block).
     """
     ekf = Ekf(world_map.start_pose, LandmarkMap.from_world(world_map), noise, motion=motion, use_imu=use_imu)
-    corners = [world_map.goals[name].position for name in "ABCD"] * laps
+    corners = [world_map.goals[name].position_W for name in "ABCD"] * laps
     follower = WaypointFollower(corners, labels="ABCD" * laps)
     with robot:
         trace = run(robot, follower, estimator=ekf, max_time_s=follower.max_time_s)

@@ -247,10 +247,10 @@ class Ekf:
         self.predict(finite_float("v_mps", v_mps) * dt, finite_float("w_radps", w_radps) * dt, dt)
 
     # ----- update ------------------------------------------------------------------------------
-    def update_landmark(self, z, landmark_W, sensor_offset_R=(0.0, 0.0)) -> None:
+    def update_landmark(self, z, landmark_W, lidar_offset_R=(0.0, 0.0)) -> None:
         """Update with one range-bearing measurement ``z`` = [r, b] of the post at ``landmark_W``."""
         z = np.asarray(z, dtype=float).reshape(2)
-        args = (np.asarray(landmark_W, dtype=float), sensor_offset_R)
+        args = (np.asarray(landmark_W, dtype=float), lidar_offset_R)
         self._filter.update(
             z,
             HJacobian=landmark_jacobian,
@@ -271,7 +271,7 @@ class Ekf:
             return []
         if detections is None:
             detections = detect_landmarks(scan, self.detection_radius_m)
-        offset = tuple(scan.sensor_offset_m)
+        offset = tuple(scan.lidar_offset_R)
         matches = associate(self._filter.x, self._filter.P, detections, self.landmarks, self.noise.R_landmark, self.gate, offset)
         for match in matches:
             self.update_landmark(detections.z[match.detection], self.landmarks.positions_W[match.landmark], offset)

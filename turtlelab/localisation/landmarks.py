@@ -50,10 +50,10 @@ class LandmarkMap:
     @classmethod
     def from_world(cls, world, max_radius_m: float = 0.15) -> LandmarkMap:
         """The circles of a world no larger than ``max_radius_m``: its posts."""
-        circles = [c for c in world.circles if c.radius <= max_radius_m]
+        circles = [c for c in world.circles if c.radius_m <= max_radius_m]
         if not circles:
             raise ConfigError(f"world {world.name!r} has no circle of radius <= {max_radius_m} m to use as a landmark")
-        return cls(np.array([c.center for c in circles]), np.array([c.radius for c in circles]))
+        return cls(np.array([c.center_W for c in circles]), np.array([c.radius_m for c in circles]))
 
     def __len__(self) -> int:
         return self.positions_W.shape[0]
@@ -189,7 +189,7 @@ def associate(
     landmarks: LandmarkMap,
     R: np.ndarray,
     gate: float,
-    sensor_offset_R=(0.0, 0.0),
+    lidar_offset_R=(0.0, 0.0),
 ) -> list[Match]:
     """Nearest-neighbour pairs of detections and landmarks inside the Mahalanobis gate.
 
@@ -201,8 +201,8 @@ def associate(
         return []
     candidates = []
     for j, landmark in enumerate(landmarks.positions_W):
-        h = landmark_measurement(pose, landmark, sensor_offset_R)
-        H = landmark_jacobian(pose, landmark, sensor_offset_R)
+        h = landmark_measurement(pose, landmark, lidar_offset_R)
+        H = landmark_jacobian(pose, landmark, lidar_offset_R)
         S_inv = np.linalg.inv(H @ covariance @ H.T + R)
         for k, z in enumerate(detections.z):
             y = residual_range_bearing(z, h)

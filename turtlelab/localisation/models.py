@@ -75,9 +75,9 @@ def motion_jacobians(pose, d_m: float, dtheta_rad: float) -> tuple[np.ndarray, n
     return motion_jacobian_state(pose, d_m, dtheta_rad, 1.0), motion_jacobian_control(pose, d_m, dtheta_rad, 1.0)
 
 
-def _sensor_offset_terms(pose, landmark_W, sensor_offset_R):
+def _lidar_offset_terms(pose, landmark_W, lidar_offset_R):
     x, y, theta = (float(v) for v in np.ravel(pose)[:3])
-    o_x, o_y = sensor_offset_R
+    o_x, o_y = lidar_offset_R
     c, s = np.cos(theta), np.sin(theta)
     # [dx, dy] = c - s_W,  s_W = [x, y] + R(theta) [o_x, o_y]
     dx = landmark_W[0] - x - (c * o_x - s * o_y)
@@ -88,20 +88,20 @@ def _sensor_offset_terms(pose, landmark_W, sensor_offset_R):
     return dx, dy, theta, ddx_dtheta, ddy_dtheta
 
 
-def landmark_measurement(pose, landmark_W, sensor_offset_R=(0.0, 0.0)) -> np.ndarray:
+def landmark_measurement(pose, landmark_W, lidar_offset_R=(0.0, 0.0)) -> np.ndarray:
     """h(x) = [range [m], bearing [rad]] of the point ``landmark_W`` seen from the sensor."""
-    dx, dy, theta, _, _ = _sensor_offset_terms(pose, landmark_W, sensor_offset_R)
+    dx, dy, theta, _, _ = _lidar_offset_terms(pose, landmark_W, lidar_offset_R)
     return np.array([np.hypot(dx, dy), wrap_angle(np.arctan2(dy, dx) - theta)])
 
 
-def landmark_jacobian(pose, landmark_W, sensor_offset_R=(0.0, 0.0)) -> np.ndarray:
+def landmark_jacobian(pose, landmark_W, lidar_offset_R=(0.0, 0.0)) -> np.ndarray:
     """H = dh/dx (2, 3) of ``landmark_measurement``.
 
     With r = sqrt(q):
         dr/dx = -dx/r,   dr/dy = -dy/r,   dr/dtheta = (dx ddx/dtheta + dy ddy/dtheta) / r
         db/dx =  dy/q,   db/dy = -dx/q,   db/dtheta = (dx ddy/dtheta - dy ddx/dtheta) / q - 1
     """
-    dx, dy, _, ddx, ddy = _sensor_offset_terms(pose, landmark_W, sensor_offset_R)
+    dx, dy, _, ddx, ddy = _lidar_offset_terms(pose, landmark_W, lidar_offset_R)
     q = dx * dx + dy * dy
     r = np.sqrt(q)
     return np.array(

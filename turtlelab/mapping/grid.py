@@ -21,7 +21,7 @@ every dropout.
 Frames: the grid is axis-aligned in the world frame W. Cell (iy, ix) covers
 x in [x0 + ix res, x0 + (ix + 1) res), y in [y0 + iy res, y0 + (iy + 1) res), with
 (x0, y0) = ``origin_m``; arrays are indexed [iy, ix], row 0 at the bottom (smallest y).
-The beams start at the LiDAR (32 mm behind the axle on the Burger, ``Scan.sensor_offset_m``).
+The beams start at the LiDAR (32 mm behind the axle on the Burger, ``Scan.lidar_offset_R``).
 """
 
 from __future__ import annotations
@@ -197,7 +197,7 @@ class OccupancyGrid:
         if not isinstance(scan, Scan):
             raise ConfigError(f"scan must be a turtlelab.Scan, got {type(scan).__name__}")
         pose = pose_array("pose_WR", pose_WR)
-        sensor_W = robot_to_world(np.asarray(scan.sensor_offset_m, dtype=float), pose)
+        sensor_W = robot_to_world(np.asarray(scan.lidar_offset_R, dtype=float), pose)
         hits_W = scan.points_world(pose)
         return self.update_points(sensor_W, hits_W)
 

@@ -57,7 +57,7 @@ def _offset_scene(ax, scan, fov_rad, reach_m) -> None:
     ax.plot(points[:, 0], points[:, 1], ".", ms=3, color="0.5", label="scan (robot frame)")
     ax.add_patch(Wedge((0, 0), reach_m, *np.degrees(fov_rad), color="tab:blue", alpha=0.07, label="field of view"))
     plot_robot((0.0, 0.0, 0.0), ax, color="k")
-    ax.plot(*BURGER.lidar_offset_m, "s", color="k", ms=4, label="LiDAR (32 mm behind the axle)")
+    ax.plot(*BURGER.lidar_offset_R, "s", color="k", ms=4, label="LiDAR (32 mm behind the axle)")
     ax.set_xlim(-reach_m, reach_m)
     ax.set_ylim(-reach_m, reach_m)
 

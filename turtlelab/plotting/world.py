@@ -36,15 +36,15 @@ def plot_world(world, ax=None, *, show_goals: bool = True):
     for box in world.boxes:
         ax.add_patch(Polygon(box.corners(), closed=True, color="0.4"))
     for circle in world.circles:
-        ax.add_patch(CirclePatch(circle.center, circle.radius, color="0.4"))
+        ax.add_patch(CirclePatch(circle.center_W, circle.radius_m, color="0.4"))
     for bay in world.bays.values():
         ax.add_patch(Polygon(bay.corners(), closed=True, color="tab:green", alpha=0.15))
-        ax.annotate(bay.name, bay.center, ha="center", va="center", color="tab:green")
+        ax.annotate(bay.name, bay.center_W, ha="center", va="center", color="tab:green")
     if show_goals:
         for goal in world.goals.values():
-            ax.plot(*goal.position, "x", color="darkgreen")
+            ax.plot(*goal.position_W, "x", color="darkgreen")
             # centred above its mark: a label to the right would run into a bay beside the goal
-            ax.annotate(goal.name, goal.position, textcoords="offset points", xytext=(0, 5), ha="center", va="bottom", color="darkgreen")
+            ax.annotate(goal.name, goal.position_W, textcoords="offset points", xytext=(0, 5), ha="center", va="bottom", color="darkgreen")
     margin = 0.1
     ax.set_xlim(xmin - margin, xmax + margin)
     ax.set_ylim(ymin - margin, ymax + margin)

@@ -222,7 +222,7 @@ def scan_message(
     return message
 
 
-def scan_from_message(msg: dict, stamp_s: float, sensor_offset_m: tuple[float, float] = BURGER.lidar_offset_m) -> Scan:
+def scan_from_message(msg: dict, stamp_s: float, lidar_offset_R: tuple[float, float] = BURGER.lidar_offset_R) -> Scan:
     """A Scan from a sensor_msgs/LaserScan message.
 
     The beam count is the length of ``ranges`` (the LDS-02 varies it scan to scan); beam i
@@ -250,5 +250,5 @@ def scan_from_message(msg: dict, stamp_s: float, sensor_offset_m: tuple[float, f
         max(fields["range_min"], 1e-3),
         fields["range_max"],
         stamp_s,
-        tuple(sensor_offset_m),
+        tuple(lidar_offset_R),
     )

@@ -50,7 +50,7 @@ def docking_scenario(index: int, *, seed: int = 0, world: str = "parking", bay: 
     target = nominal.bays[bay]
     front_m = float(BURGER.footprint[:, 0].max())
     dx, dy, dtheta = rng.uniform(-0.03, 0.03), rng.uniform(-0.08, 0.08), rng.uniform(-math.radians(12), math.radians(12))
-    start = compose(target.pose, [-(0.5 * target.size[0] + PREDOCK_GAP_M + front_m) + dx, dy, dtheta])
+    start = compose(target.pose, [-(0.5 * target.size_m[0] + PREDOCK_GAP_M + front_m) + dx, dy, dtheta])
     return DockingScenario(truth, nominal, start, int(rng.integers(2**31)))
 
 
@@ -72,7 +72,7 @@ def run_docking(step: DockStep, scenario: DockingScenario | int = 0, *, bay: str
     if not isinstance(scenario, DockingScenario):
         scenario = docking_scenario(scenario, bay=bay)
     target = scenario.nominal.bays[bay]
-    docker = Docker(step, target.pose, target.size)
+    docker = Docker(step, target.pose, target.size_m)
     robot = SimRobot(scenario.world, start=scenario.start_W, seed=scenario.seed, noise=noise)
     trace = run(robot, docker, dt_s=0.1, max_time_s=MAX_TIME_S, stop_on_collision=True)
     outcome = judge_parking(trace, scenario.world, bay=bay, method="docking")
@@ -106,7 +106,7 @@ def _corners_in_bay(pose_WR, bay) -> np.ndarray:
 
 def _collision(pose_WR, bay, t_s: float) -> tuple[str, str]:
     q = _corners_in_bay(pose_WR, bay)
-    depth, width = bay.size
+    depth, width = bay.size_m
     # which wall the footprint reached: the one it overlaps most
     over = {"back": q[:, 0].max() - 0.5 * depth, "left": q[:, 1].max() - 0.5 * width, "right": -q[:, 1].min() - 0.5 * width}
     wall = max(over, key=over.get)
@@ -117,7 +117,7 @@ def _collision(pose_WR, bay, t_s: float) -> tuple[str, str]:
 def _outside(pose_WR, bay) -> tuple[float, str]:
     """How far [m] the footprint sticks out of the bay, and where: "entrance" or "side"."""
     q = _corners_in_bay(pose_WR, bay)
-    depth, width = bay.size
+    depth, width = bay.size_m
     short = max(0.0, float(-q[:, 0].min() - 0.5 * depth))
     side = max(0.0, float(np.abs(q[:, 1]).max() - 0.5 * width), float(q[:, 0].max() - 0.5 * depth))
     return (short, "entrance") if short >= side else (side, "side")

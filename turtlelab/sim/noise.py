@@ -15,22 +15,23 @@ class SimNoise:
     """Noise of a simulated Burger. Every field is >= 0; ``SimNoise.off()`` is a perfect robot.
 
     Drawn once per robot (calibration errors, as every real unit has its own):
-      wheel_radius_error   relative std of each wheel's true radius against the nominal 33 mm
-      half_track_error     relative std of the true half-track against the nominal 80 mm
-      gyro_bias_radps      std of the gyro's constant yaw-rate bias [rad/s]
+      wheel_radius_error              relative std of each wheel's true radius against the nominal 33 mm
+      half_track_error                relative std of the true half-track against the nominal 80 mm
+      gyro_bias_radps                 std of the gyro's constant yaw-rate bias [rad/s]
     Drawn every internal step (10 ms):
-      wheel_slip           relative std of each wheel's ground speed (slip on the floor)
-      gyro_noise_density   white gyro noise [rad/s/sqrt(Hz)]
+      wheel_slip                      relative std of each wheel's ground speed (slip on the floor)
+      gyro_noise_density_radps_rthz   white gyro noise density [rad/s/sqrt(Hz)]: at a step of h
+                                      seconds each sample's std is density / sqrt(h)
     Drawn per beam:
-      lidar_range          scale of the LiDAR's datasheet range noise (1 = the datasheet, 0 = none)
-      lidar_dropout        probability that a beam returns nothing (reported invalid)
+      lidar_range                     scale of the LiDAR's datasheet range noise (1 = the datasheet, 0 = none)
+      lidar_dropout                   probability that a beam returns nothing (reported invalid)
     """
 
     wheel_slip: float = 0.05
     wheel_radius_error: float = 0.005
     half_track_error: float = 0.01
     gyro_bias_radps: float = 0.001
-    gyro_noise_density: float = 0.002
+    gyro_noise_density_radps_rthz: float = 0.002
     lidar_range: float = 1.0
     lidar_dropout: float = 0.005
 

@@ -119,7 +119,7 @@ def judge_parking(
         parked=footprint_in_bay(target, final, spec),
         collided=trace.collided,
         heading_error_rad=wrap_angle(final[2] - target.heading_rad),
-        position_error_m=float(np.hypot(*(final[:2] - np.asarray(target.center)))),
+        position_error_m=float(np.hypot(*(final[:2] - np.asarray(target.center_W)))),
         min_clearance_m=float(clearance),
         max_divergence_m=divergence,
         duration_s=trace.duration_s,
@@ -135,7 +135,7 @@ def make_parker(method: str, nominal: World, *, bay: str = "P", box: SearchBox =
         rule = "proportional" if method == "report-proportional" else "constant"
         return ReportParker(report_path(nominal.start_pose, target.pose), box=box, rule=rule)
     if method == "bay":
-        return BayParker(target.pose, target.size)
+        return BayParker(target.pose, target.size_m)
     raise unknown_name_error("parking method", method, METHODS)
 
 
@@ -173,10 +173,10 @@ def perturbed_world(world: World, rng: np.random.Generator, *, shift_m: float = 
         dx, dy = rng.uniform(-shift_m, shift_m, size=2)
         return (center[0] + dx, center[1] + dy)
 
-    boxes = tuple(Box(moved(b.center), b.size, b.heading_rad) for b in world.boxes)
-    circles = tuple(Circle(moved(c.center), c.radius) for c in world.circles)
+    boxes = tuple(Box(moved(b.center_W), b.size_m, b.heading_rad) for b in world.boxes)
+    circles = tuple(Circle(moved(c.center_W), c.radius_m) for c in world.circles)
     bays = dict(world.bays)
-    bays[bay] = replace(world.bays[bay], center=moved(world.bays[bay].center))
+    bays[bay] = replace(world.bays[bay], center_W=moved(world.bays[bay].center_W))
     return replace(world, boxes=boxes, circles=circles, bays=bays, name=f"{world.name} (perturbed)")
 
 

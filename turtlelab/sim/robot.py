@@ -163,7 +163,7 @@ class SimRobot(Robot):
             self._in_contact = False
 
         # 3. gyro and IMU yaw
-        gyro_sigma = noise.gyro_noise_density / math.sqrt(h)
+        gyro_sigma = noise.gyro_noise_density_radps_rthz / math.sqrt(h)
         gyro = w_true + self._gyro_bias_radps + self._rng_imu.normal(0.0, gyro_sigma, size=n_steps)
         yaw_steps = gyro * h
         self._gyro_radps = float(gyro[-1])
@@ -299,7 +299,7 @@ class SimRobot(Robot):
 
     def _cast_scan(self, pose: np.ndarray, stamp_s: float) -> Scan:
         lidar, noise = self.lidar, self.noise
-        origin = robot_to_world(np.asarray(self.spec.lidar_offset_m), pose)
+        origin = robot_to_world(np.asarray(self.spec.lidar_offset_R), pose)
         true_m = cast_rays(origin, pose[2] + lidar.beam_angles_rad, self.world.segments, self.world.circle_array)
         in_window = (true_m >= lidar.range_min_m) & (true_m <= lidar.range_max_m)
         ranges = np.where(in_window, true_m, lidar.invalid_value)
@@ -316,5 +316,5 @@ class SimRobot(Robot):
             lidar.range_min_m,
             lidar.range_max_m,
             stamp_s,
-            self.spec.lidar_offset_m,
+            self.spec.lidar_offset_R,
         )
