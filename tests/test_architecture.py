@@ -1,5 +1,6 @@
 """The layers of docs/architecture.md hold: import-linter checks the contracts in pyproject.toml,
-and every module of the package has a declared place, so a new module cannot slip past them."""
+and every module of the package has a declared place, so a new module cannot slip past them;
+the tests keep to the package's public API."""
 
 import pkgutil
 import sys
@@ -44,3 +45,42 @@ def test_import_turtlelab_stays_light():
     code = f"import sys, turtlelab; print(sorted(m for m in sys.modules if m.startswith({heavy!r})))"
     loaded = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout.strip()
     assert loaded == "[]", f"import turtlelab loaded {loaded}"
+
+
+# Tests use the package's public API. Still reaching past it, each with its reason (fix, then delete the line):
+PRIVATE_ACCESS_LEFT = {
+    ("tests/robot/test_ros_safety.py", "robot._keeper"): "that the keep-alive thread ended after close()",
+    ("tests/robot/test_ros_signals.py", "exit_stops._on_signal"): "which handler is installed for each signal",
+    ("tests/robot/test_ros_virtual.py", "robot._link"): "waits for the link's reconnection",
+    ("tests/robot/test_ros_virtual.py", "fresh._on_cmd_vel"): "records the commands a restarted robot receives",
+    ("tests/sim/test_framing.py", "Framer._parse_whole"): "the framer's own whole-text parse as the oracle of a cut",
+    ("tests/sim/test_server_protocol.py", "bot._lock"): "freezes the server's clock, as a starved CPU would",
+}
+
+
+def _private_accesses(path: Path) -> set[str]:
+    """``x._name`` in a test file: a leading-underscore attribute of anything but the test's own ``self``/``cls``.
+
+    Dunders are Python's and ``_name_`` names are IPython's and Jupyter's display protocols
+    (``_repr_png_``, ``_render_traceback_``): public by convention, so neither counts.
+    """
+    import ast
+
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if not (isinstance(node, ast.Attribute) and node.attr.startswith("_")):
+            continue
+        if node.attr.endswith("_"):  # __dunder__ or _protocol_
+            continue
+        if isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"):
+            continue
+        found.add(ast.unparse(node))
+    return found
+
+
+def test_tests_keep_to_the_public_api():
+    found = {(path.relative_to(ROOT).as_posix(), access) for path in sorted((ROOT / "tests").rglob("*.py")) for access in _private_accesses(path)}
+    new = sorted(found - PRIVATE_ACCESS_LEFT.keys())
+    assert not new, f"tests reach into private state: {new}; test through the public API (or the behaviour) instead"
+    gone = sorted(PRIVATE_ACCESS_LEFT.keys() - found)
+    assert not gone, f"no longer used, delete from PRIVATE_ACCESS_LEFT: {gone}"

@@ -88,8 +88,9 @@ def test_check_robot_catches_gymnasium_style_breaches(broken, message):
 
 
 def test_check_robot_catches_an_event_queue_that_never_empties():
-    robot = LeakyEvents("empty", seed=0)
-    robot._record_event("collision")
+    robot = LeakyEvents("empty", seed=0, noise=False, start=(3.8, 2.0, 0.0))
+    robot.drive(0.16, 0.0)
+    robot.sleep(2.0)  # into the wall at x = 4 m: a collision waits in the queue
     with pytest.raises(ContractError, match=r"pop_events\(\) must empty the queue"):
         check_robot(robot)
 

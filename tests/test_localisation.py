@@ -28,6 +28,7 @@ from turtlelab.localisation import (
     motion_model,
     nees,
     numerical_jacobian,
+    residual_range_bearing,
     share_inside,
     yaw_jacobian,
     yaw_measurement,
@@ -362,12 +363,19 @@ def test_installed_filterpy_works_with_installed_numpy():
 
 
 def test_filterpy_mahalanobis_is_fresh_after_an_update():
-    # filterpy 1.4.5 never set SI in update(), so mahalanobis read zeros
-    ekf = Ekf([0.0, 0.0, 0.0], None)
-    ekf.update_landmark([2.1, 0.05], [2.0, 0.0])
-    f = ekf._filter
+    # filterpy 1.4.5 never set SI in update(), so mahalanobis read zeros; the EKF's own update, on filterpy's filter
+    from filterpy.kalman import ExtendedKalmanFilter
+
+    f = ExtendedKalmanFilter(dim_x=3, dim_z=2)
+    f.x, f.P = np.zeros(3), np.diag(np.square(EkfNoise().initial_sigma))
+    args = (np.array([2.0, 0.0]), (0.0, 0.0))
+    f.update(np.array([2.1, 0.05]), landmark_jacobian, landmark_measurement, R=EkfNoise().R_landmark, args=args, hx_args=args, residual=residual_range_bearing)
     assert f.mahalanobis == pytest.approx(math.sqrt(f.y @ np.linalg.inv(f.S) @ f.y), rel=1e-12)
     assert f.mahalanobis > 0.5
+    ekf = Ekf([0.0, 0.0, 0.0], None)  # the same update through the EKF: the same posterior
+    ekf.update_landmark([2.1, 0.05], [2.0, 0.0])
+    np.testing.assert_allclose(ekf.x, f.x, atol=1e-15)
+    np.testing.assert_allclose(ekf.P, f.P, atol=1e-15)
 
 
 # ----- bad inputs -----------------------------------------------------------------------------------------------

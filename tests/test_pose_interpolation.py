@@ -1,8 +1,10 @@
-"""interpolate_pose: against the SE(2) formula, across the +-pi seam, at and beyond the samples."""
+"""interpolate_pose: against the SE(2) formula, across the +-pi seam, at and beyond the samples; PoseHistory, and the SLAM and the parker placing a scan at its stamp."""
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -10,10 +12,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from turtlelab.errors import ConfigError
-from turtlelab.frames import compose, interpolate_pose, relative_pose, wrap_angle
+from turtlelab.frames import PoseHistory, compose, interpolate_pose, relative_pose, wrap_angle
 from turtlelab.mapping import OccupancyGrid
 from turtlelab.mapping.slam import ScanMatchingSlam
 from turtlelab.parking import BayParker
+from turtlelab.readings import Odometry, Scan
+from turtlelab.sim import SimRobot
+from turtlelab.world import load_world
 
 pose = st.tuples(st.floats(-3, 3), st.floats(-3, 3), st.floats(-math.pi, math.pi)).map(np.array)
 
@@ -99,20 +104,57 @@ def _history():
     return times, poses
 
 
-def test_slam_reads_odometry_at_a_scan_stamp_with_it():
-    slam = ScanMatchingSlam(OccupancyGrid.covering((0.0, 0.0, 1.0, 1.0)))
+def test_a_pose_history_reads_the_pose_between_its_readings():
     times, poses = _history()
+    history = PoseHistory(maxlen=32)
+    assert len(history) == 0 and history.first_s == math.inf
     for t, p in zip(times, poses):
-        slam._odometry_history.append((t, p))
-    for stamp in (0.0, 0.33, 0.5, 0.97, 1.0, 1.4):
-        np.testing.assert_allclose(slam._odometry_at(stamp), piecewise_oracle(times, poses, stamp), atol=1e-12)
-    assert slam._odometry_at(-0.1) is None  # older than the history: not guessed
+        history.append(t, p)
+    assert len(history) == 11 and history.first_s == 0.0
+    for stamp in (-0.2, 0.0, 0.18, 0.33, 0.55, 0.97, 1.0, 3.0):
+        np.testing.assert_allclose(history.at(stamp), piecewise_oracle(times, poses, stamp), atol=1e-12)
+    # a full history forgets its oldest readings: 4 kept of 11
+    short = PoseHistory(maxlen=4)
+    for t, p in zip(times, poses):
+        short.append(t, p)
+    assert len(short) == 4 and short.first_s == times[-4]
+    np.testing.assert_allclose(short.at(0.0), poses[-4], atol=1e-15)
 
 
-def test_bay_parker_reads_odometry_at_a_scan_stamp_with_it():
-    parker = BayParker((1.0, 1.0, 0.0), (0.3, 0.3))
+def _scan(stamp_s):
+    """Eight beams of 0.5 m, stamped at ``stamp_s``."""
+    return Scan(np.full(8, 0.5), 0.0, 2 * math.pi / 8, 0.12, 3.5, stamp_s)
+
+
+def test_slam_places_each_scan_at_the_odometry_of_its_stamp():
+    slam = ScanMatchingSlam(OccupancyGrid.covering((0.0, 0.0, 1.0, 1.0)), match=False)
     times, poses = _history()
-    for t, p in zip(times, poses):
-        parker._history.append((t, p))
-    for stamp in (-0.2, 0.0, 0.18, 0.55, 1.0, 3.0):
-        np.testing.assert_allclose(parker._pose_at(stamp), piecewise_oracle(times, poses, stamp), atol=1e-12)
+    # the scan an observation carries, by the index of its odometry reading: it lags the odometry
+    scans = {0: -0.1, 1: 0.0, 4: 0.33, 6: 0.5, 10: 0.97}
+    scan = None
+    for k, (t, p) in enumerate(zip(times, poses)):
+        scan = _scan(scans[k]) if k in scans else scan  # between new revolutions, the last one again
+        slam(SimpleNamespace(odometry=Odometry(t, p, 0.0, 0.0), scan=scan))
+    slam(SimpleNamespace(odometry=Odometry(1.0, poses[-1], 0.0, 0.0), scan=_scan(1.4)))  # a scan newer than the odometry
+    # the scan at -0.1 s, older than any odometry, is not placed by a guess; each other one once
+    assert [s.stamp_s for s in slam.steps] == [0.0, 0.33, 0.5, 0.97, 1.4]
+    for step in slam.steps:
+        np.testing.assert_allclose(step.odometry_pose, piecewise_oracle(times, poses, step.stamp_s), atol=1e-12)
+
+
+def test_bay_parker_places_a_scan_at_the_pose_it_was_taken_from():
+    world = load_world("parking")
+    bay = world.bays["P"]
+    pose_then = np.array([2.25, 0.95, 0.0])
+    robot = SimRobot(world, start=pose_then, noise=False, seed=0)
+    scan_then = replace(robot.scan(), stamp_s=0.0)  # the revolution taken at pose_then, at t = 0
+    pose_now = pose_then + [0.06, -0.04, 0.08]  # where odometry says the robot is when the scan arrives
+    blind = Scan(np.zeros(8), 0.0, 2 * math.pi / 8, 0.12, 3.5, -1.0)  # every beam invalid: nothing to map
+    parker = BayParker(bay.pose, bay.size_m)
+    for t, pose, scan in [(0.0, pose_then, blind), (0.1, pose_now, scan_then)]:
+        obs = SimpleNamespace(t_s=t, pose=pose, scan=scan, odometry=Odometry(t, pose, 0.0, 0.0))
+        assert parker(obs) == (0.0, 0.0)  # still looking
+    # placed at pose_then the scan shows the bay where it is; at pose_now it would be 7 cm and 5 degrees off
+    assert len(parker.fixes) == 1
+    np.testing.assert_allclose(parker.fixes[0][1], bay.pose, atol=2e-3)
+    np.testing.assert_allclose(parker.odometry_history.at(0.05), piecewise_oracle([0.0, 0.1], [pose_then, pose_now], 0.05), atol=1e-12)

@@ -11,6 +11,8 @@ Names say their frame and unit: a point or an offset carries its frame and is in
 
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 
 from .errors import ConfigError
@@ -24,6 +26,7 @@ __all__ = [
     "inverse",
     "relative_pose",
     "interpolate_pose",
+    "PoseHistory",
 ]
 
 
@@ -114,3 +117,34 @@ def interpolate_pose(times_s, poses_WR, t_s) -> np.ndarray:
     xy = p0[..., :2] + f * (p1[..., :2] - p0[..., :2])
     theta = p0[..., 2:] + f * wrap_angle(p1[..., 2:] - p0[..., 2:])
     return np.concatenate([xy, wrap_angle(theta)], axis=-1)
+
+
+class PoseHistory:
+    """The last ``maxlen`` poses with their times, to read the pose at a moment in between.
+
+    A scan is stamped when its revolution was taken, odometry arrives more often: a scan is
+    placed with ``history.at(scan.stamp_s)``, the pose interpolated as ``interpolate_pose``
+    does (the oldest and the newest pose held beyond the ends). ``first_s`` is the time of
+    the oldest pose kept, for a caller that would rather not place a scan older than that.
+    """
+
+    def __init__(self, maxlen: int):
+        self._times_s: deque[float] = deque(maxlen=maxlen)
+        self._poses_WR: deque[np.ndarray] = deque(maxlen=maxlen)
+
+    def append(self, t_s: float, pose_WR) -> None:
+        """Record ``pose_WR`` [x, y, theta] at time ``t_s`` [s] (times must not decrease)."""
+        self._times_s.append(float(t_s))
+        self._poses_WR.append(np.array(pose_WR, dtype=float))
+
+    def __len__(self) -> int:
+        return len(self._times_s)
+
+    @property
+    def first_s(self) -> float:
+        """Time of the oldest pose kept [s] (+inf while empty)."""
+        return self._times_s[0] if self._times_s else float("inf")
+
+    def at(self, t_s: float) -> np.ndarray:
+        """(3,) the pose at ``t_s`` [s], interpolated between the poses kept."""
+        return interpolate_pose(self._times_s, self._poses_WR, t_s)

@@ -18,7 +18,6 @@ every new scan, so odometry drift does not reach the final pose.
 from __future__ import annotations
 
 import math
-from collections import deque
 
 import numpy as np
 
@@ -26,7 +25,7 @@ from ._validate import instance_of, nonnegative_float, pose_array, positive_floa
 from .bay import check_size, locate_bay
 from .control import Gains, move_to
 from .errors import ConfigError, unknown_name_error
-from .frames import compose, interpolate_pose, relative_pose, wrap_angle
+from .frames import PoseHistory, compose, relative_pose, wrap_angle
 from .geometry import polyline_distance_m
 from .gridplan import ClearanceGrid, NoPathError, plan_path
 from .offsets import OFFSET_RULES, SearchBox, scan_offset
@@ -200,7 +199,7 @@ class BayParker:
         self.path: np.ndarray | None = None
         self.phases: list[tuple[float, str]] = []
         self._points = np.zeros((0, 2))
-        self._history: deque = deque(maxlen=64)  # (t_s, odometry pose)
+        self.odometry_history = PoseHistory(maxlen=64)  # to place each scan at its stamp
         self._last_stamp = -math.inf
         self._vertex = 1
         self._phase = ""
@@ -220,17 +219,13 @@ class BayParker:
         return compose(self.bay, [-(0.5 * self.bay_size_m[0] + self.predock_gap_m + front), 0.0, 0.0])
 
     # ----- perception --------------------------------------------------------------------------
-    def _pose_at(self, stamp_s: float) -> np.ndarray:
-        """Odometry pose at ``stamp_s``, interpolated in the recorded history."""
-        return interpolate_pose([t for t, _ in self._history], [p for _, p in self._history], stamp_s)
-
     def _perceive(self, obs) -> bool:
         """Use a new scan, if there is one: add its points to the map, refine the bay. True if new."""
         scan = obs.scan
         if scan.stamp_s <= self._last_stamp:
             return False
         self._last_stamp = scan.stamp_s
-        pose = self._pose_at(scan.stamp_s)
+        pose = self.odometry_history.at(scan.stamp_s)
         points = scan.points_world(pose)
         near = np.hypot(*(points - pose[:2]).T) < self.map_range_m
         if abs(obs.odometry.w_radps) < 0.5 and near.any():
@@ -298,7 +293,7 @@ class BayParker:
 
     def __call__(self, obs):
         pose = obs.pose
-        self._history.append((obs.t_s, pose.copy()))
+        self.odometry_history.append(obs.t_s, pose)
         fresh = self._perceive(obs)
         phase, elapsed = self._phase, obs.t_s - self._phase_t
 

@@ -121,4 +121,13 @@ def test_the_bound_is_computed_afresh_when_it_falls_short(monkeypatch):
     robot.drive(0.16, 0.0)
     robot.sleep(0.1)
     assert len(calls) == before + 1
-    assert robot._clearance_known[1] == pytest.approx(clearance_m(robot.world, (1.5, 0.8)) - 0.016, abs=1e-12)
+    # the bound is now c - 0.016 m; each step of 0.016 m lowers it by that much and it answers alone
+    # while it beats the margin of a step (bounding radius + 0.016 m): then it is computed afresh
+    bound_after = clearance_m(robot.world, (1.5, 0.8)) - 0.016 * np.arange(1, 100)
+    trusted = int(np.argmax(bound_after <= robot.spec.bounding_radius_m + 0.016))  # steps until it falls short
+    assert trusted >= 5  # the bound answers alone for several steps
+    for _ in range(trusted):
+        robot.sleep(0.1)
+    assert len(calls) == before + 1
+    robot.sleep(0.1)
+    assert len(calls) == before + 2

@@ -274,17 +274,25 @@ def test_a_collision_after_place_is_a_new_event():
 def test_gyro_reads_rate_plus_bias_plus_noise():
     from dataclasses import replace
 
-    noise = replace(SimNoise.off(), gyro_noise_density_radps_rthz=0.002, gyro_bias_radps=0.01)
+    noise = replace(SimNoise.off(), gyro_noise_density_radps_rthz=0.002, gyro_bias_radps=0.05)
     robot = SimRobot("empty", seed=3, noise=noise)
-    robot.drive(0.0, 1.0)
-    rates = []
-    for _ in range(300):
-        robot.sleep(0.1)
-        rates.append(robot.imu().yaw_rate_radps)
-    bias = robot._gyro_bias_radps  # drawn once per robot from N(0, 0.01)
-    assert np.mean(rates) == pytest.approx(1.0 + bias, abs=0.005)
+
+    def rates(w_radps):
+        robot.drive(0.0, w_radps)
+        readings = []
+        for _ in range(300):
+            robot.sleep(0.1)
+            readings.append(robot.imu().yaw_rate_radps)
+        return np.array(readings)
+
+    still, turning = rates(0.0), rates(1.0)
     # white noise of 0.002 rad/s/sqrt(Hz) sampled at the 10 ms step: sigma = 0.002 / sqrt(0.01) = 0.02 rad/s
-    assert np.std(rates) == pytest.approx(0.02, rel=0.2)
+    assert np.std(still) == pytest.approx(0.02, rel=0.2) and np.std(turning) == pytest.approx(0.02, rel=0.2)
+    # standing still the gyro reads its bias (drawn once per robot from N(0, 0.05)), far beyond the
+    # noise of a mean of 300 readings (0.02 / sqrt(300) = 0.0012 rad/s); turning, the rate plus that bias
+    bias = np.mean(still)
+    assert abs(bias) > 0.01
+    assert np.mean(turning) == pytest.approx(1.0 + bias, abs=0.005)
 
 
 @pytest.mark.parametrize("heading_deg, wrapped", [(270.0, -90.0), (180.0, 180.0), (-180.0, 180.0), (450.0, 90.0)])

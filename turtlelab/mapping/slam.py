@@ -20,13 +20,12 @@ without loop closure the error still grows, only far slower than odometry's.
 
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 
 from .._validate import instance_of, integer_at_least, nonnegative_float, pose_array, positive_float
-from ..frames import compose, interpolate_pose, relative_pose, wrap_angle
+from ..frames import PoseHistory, compose, relative_pose, wrap_angle
 from ..readings import Scan
 from ..spec import LDS01, LidarSpec
 from .grid import OccupancyGrid
@@ -116,7 +115,7 @@ class ScanMatchingSlam:
         ny, nx = grid.shape
         self._hit_sum = np.zeros((ny * nx, 2))  # sum of the returns that fell in each cell
         self._hit_count = np.zeros(ny * nx)
-        self._odometry_history: deque[tuple[float, np.ndarray]] = deque(maxlen=32)
+        self.odometry_history = PoseHistory(maxlen=32)  # recent odometry, to place each scan at its stamp
         self._last_stamp = -np.inf
 
     # ----- the estimate -------------------------------------------------------------------------
@@ -220,21 +219,13 @@ class ScanMatchingSlam:
     def __call__(self, obs, sent=None) -> np.ndarray:
         """``run(..., estimator=slam)``: insert each new scan, return the pose estimate now."""
         odometry = obs.odometry
-        self._odometry_history.append((float(odometry.stamp_s), np.asarray(odometry.pose, dtype=float)))
+        self.odometry_history.append(odometry.stamp_s, odometry.pose)
         scan = obs.scan
-        if scan.stamp_s > self._last_stamp + 1e-9:
-            at_scan = self._odometry_at(scan.stamp_s)
-            if at_scan is not None:
-                self.update(scan, at_scan)
-                self._last_stamp = scan.stamp_s
+        # a new scan, not older than the odometry kept (its pose is not guessed)
+        if scan.stamp_s > self._last_stamp + 1e-9 and scan.stamp_s >= self.odometry_history.first_s - 1e-9:
+            self.update(scan, self.odometry_history.at(scan.stamp_s))
+            self._last_stamp = scan.stamp_s
         return self.estimate(odometry.pose)
-
-    def _odometry_at(self, stamp_s: float) -> np.ndarray | None:
-        """Odometry interpolated at ``stamp_s`` from the recent readings (None if too old)."""
-        times = np.array([t for t, _ in self._odometry_history])
-        if stamp_s < times[0] - 1e-9:
-            return None
-        return interpolate_pose(times, [p for _, p in self._odometry_history], stamp_s)
 
 def odometry_map(steps, grid: OccupancyGrid, **options) -> ScanMatchingSlam:
     """The baseline: the same scans inserted at their odometry poses, without matching.
