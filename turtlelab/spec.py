@@ -153,7 +153,6 @@ class RobotSpec:
         (-0.105, 0.105),
     )
     lidar_offset_R: tuple[float, float] = (-0.032, 0.0)  # the LiDAR (base_scan) in the robot frame R (base_link) [m], behind the axle
-    encoder_ticks_per_rev: int = 4096
     spec_limits: Limits = field(default_factory=lambda: Limits(SPEC_MAX_LINEAR_MPS, SPEC_MAX_ANGULAR_RADPS, 0.080))
 
     @property

@@ -49,10 +49,6 @@ __all__ = [
     "poll_replies_every_second",
 ]
 
-#: what ``nbgrader generate_assignment`` leaves in a solution region
-SOLUTION_BEGIN = "### BEGIN SOLUTION"
-SOLUTION_END = "### END SOLUTION"
-
 #: a check cell runs a lab's checks in well under a second; a long cell (the parking sweep
 #: in class) gets minutes, so autograding a whole lab never times out on a slow laptop
 CELL_TIMEOUT_S = 600

@@ -175,7 +175,6 @@ class SimRobot(Robot):
         self._pose_true = poses[-1].copy()
         self._pose_odom = odom[-1].copy()
         self._imu_yaw += float(yaw_steps.sum())
-        self._w_true = float(w_true[-1])
         self._encoder_twist = (v_enc, (v_right_enc - v_left_enc) / (2.0 * self.spec.half_track_m))
 
         # the LiDAR: the latest revolution boundary in (t_start, t]
@@ -202,7 +201,6 @@ class SimRobot(Robot):
         self._pose_odom = pose.copy()
         self._imu_yaw = float(pose[2])
         self._gyro_radps = self._gyro_bias_radps  # standing still, the gyro reads its bias
-        self._w_true = 0.0
         self._encoder_twist = (0.0, 0.0)
         self._command = (0.0, 0.0)
         self._scan_pose, self._scan_stamp, self._scan = pose.copy(), self._t, None
