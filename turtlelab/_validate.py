@@ -19,6 +19,8 @@ def real_number(name: str, value: object) -> float:
     bytearray), booleans (``True`` would be 1.0), complex numbers, and anything whose
     ``float()`` fails (an integer or fraction too large for a float: ``10**400``).
     """
+    if type(value) is float or type(value) is np.float64:
+        return float(value)  # the common case, answered before the general checks below
     if isinstance(value, np.ndarray) and value.ndim == 0:
         value = value[()]  # the 0-d array's scalar
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
@@ -61,7 +63,7 @@ def _vector(name: str, value: object, size: int, what: str) -> np.ndarray:
         vector = np.array(value, dtype=float).reshape(-1)
     except (TypeError, ValueError):
         vector = None
-    if vector is None or vector.shape != (size,) or not np.all(np.isfinite(vector)):
+    if vector is None or vector.shape != (size,) or not np.isfinite(vector).all():
         # the message is built only on failure: formatting an array costs more than the check
         raise ConfigError(f"{name} must be {what} of {size} finite numbers, got {value!r}")
     return vector

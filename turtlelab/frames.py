@@ -48,6 +48,8 @@ def world_to_robot(points_W, pose_WR) -> np.ndarray:
     x, y, theta = pose_WR
     d = np.asarray(points_W, dtype=float) - (x, y)
     c, s = np.cos(theta), np.sin(theta)
+    if d.shape == (2,):  # one point: the same products, without the stacking
+        return np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
     # row-vector form of R^T d:  [c*dx + s*dy, -s*dx + c*dy]
     return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
 

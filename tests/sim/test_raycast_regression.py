@@ -16,6 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from turtlelab.sim import SimRobot, cast_rays
+from turtlelab.sim.raycast import WorldRays
 from turtlelab.world import load_world, world_names
 
 
@@ -116,11 +117,13 @@ def test_shipped_worlds_match(name):
     rng = np.random.default_rng(5)
     x_min, y_min, x_max, y_max = world.bounds
     beams = np.deg2rad(np.arange(360.0))
+    rays = WorldRays(world.segments, world.circle_array)  # the simulator's caster, per world
     for _ in range(50):
         origin = rng.uniform((x_min, y_min), (x_max, y_max))
         angles = rng.uniform(-np.pi, np.pi) + beams
         want = cast_rays_first(origin, angles, world.segments, world.circle_array)
         assert_bitwise_equal(cast_rays(origin, angles, world.segments, world.circle_array), want)
+        assert_bitwise_equal(rays(origin, angles), want)
 
 
 def seeded_scans(world: str) -> list[np.ndarray]:
@@ -138,7 +141,8 @@ def test_a_seeded_run_scans_bit_for_bit_as_with_the_first_caster(name, monkeypat
     now = seeded_scans(name)
     import turtlelab.sim.robot as sim_robot
 
-    monkeypatch.setattr(sim_robot, "cast_rays", cast_rays_first)
+    # the robot casts through a WorldRays made for its world: made of the first caster instead
+    monkeypatch.setattr(sim_robot, "WorldRays", lambda segments, circles: lambda origin, angles: cast_rays_first(origin, angles, segments, circles))
     before = seeded_scans(name)
     assert any(s.any() for s in now)
     for got, want in zip(now, before, strict=True):

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..errors import unknown_name_error
 
-__all__ = ["cast_rays"]
+__all__ = ["cast_rays", "WorldRays"]
 
 _METHODS = ("auto", "dense", "broad")
 # Below this many (segment, ray) pairs the dense arrays are faster than building the pairs of
@@ -81,6 +81,63 @@ def cast_rays(origin_W, angles_W, segments: np.ndarray, circles: np.ndarray, *, 
             nearest = np.minimum(nearest, np.where(t >= 0.0, t, np.inf).min(axis=0))
 
     return nearest
+
+
+class WorldRays:
+    """``cast_rays`` for one world's shapes, with what depends on the shapes alone computed once.
+
+    The simulator casts a scan every 0.2 s from a new origin against the same shapes; this
+    keeps each shape's coordinates as ready (S, 1) and (C, 1) columns and runs the dense or
+    broad test of ``cast_rays`` with its very formulas, so it returns the same bits.
+    """
+
+    def __init__(self, segments: np.ndarray, circles: np.ndarray):
+        self.segments = np.asarray(segments, dtype=float)
+        self.circles = np.asarray(circles, dtype=float)
+        start, edge = self.segments[:, 0], self.segments[:, 1] - self.segments[:, 0]  # p and e, (S, 2)
+        self._px, self._py = start[:, 0:1].copy(), start[:, 1:2].copy()
+        self._ex, self._ey = edge[:, 0:1].copy(), edge[:, 1:2].copy()
+        self._cx, self._cy = self.circles[:, 0:1].copy(), self.circles[:, 1:2].copy()
+        self._r2 = self.circles[:, 2:3] ** 2
+
+    def __call__(self, origin_W, angles_W) -> np.ndarray:
+        """Distance [m] from ``origin_W`` along each angle (n,) to the nearest hit, +inf for none: ``cast_rays``."""
+        ox, oy = float(origin_W[0]), float(origin_W[1])
+        angles = np.asarray(angles_W, dtype=float)
+        if len(self.segments) * angles.size >= _BROAD_PHASE_MIN_PAIRS or angles.ndim != 1:
+            return cast_rays(origin_W, angles, self.segments, self.circles)
+        dx, dy = np.cos(angles), np.sin(angles)  # (n,) unit directions d
+        with np.errstate(divide="ignore", invalid="ignore"):
+            nearest = self._segments(ox, oy, dx, dy) if len(self.segments) else np.full(angles.shape, np.inf)
+            if len(self.circles):
+                np.minimum(nearest, self._circles(ox, oy, dx, dy), out=nearest)
+        return nearest
+
+    def _segments(self, ox, oy, dx, dy) -> np.ndarray:
+        """``_segments_dense``: q = p - o, t = (q x e) / (d x e), u = (q x d) / (d x e), in place."""
+        qx, qy, ex, ey = self._px - ox, self._py - oy, self._ex, self._ey
+        denom = ey * dx
+        denom -= ex * dy  # d x e, (S, n)
+        t = qx * ey - qy * ex  # q x e, (S, 1)
+        t = t / denom
+        u = qx * dy
+        u -= qy * dx
+        u /= denom
+        hit = t >= 0.0
+        hit &= u >= 0.0
+        hit &= u <= 1.0
+        return np.min(t, axis=0, initial=np.inf, where=hit)
+
+    def _circles(self, ox, oy, dx, dy) -> np.ndarray:
+        """The nearest root t >= 0 of  t^2 + 2 (f.d) t + |f|^2 - r^2 = 0,  f = o - c, per ray."""
+        fx, fy = ox - self._cx, oy - self._cy  # (C, 1)
+        b = fx * dx
+        b += fy * dy  # f . d, (C, n)
+        c = fx * fx + fy * fy - self._r2
+        root = np.sqrt(b * b - c)  # NaN where the ray's line misses the circle
+        t_near = -b - root
+        t = np.where(t_near >= 0.0, t_near, -b + root)  # from inside a circle, the far root
+        return np.min(t, axis=0, initial=np.inf, where=t >= 0.0)
 
 
 def _segments_dense(ox, oy, dx, dy, segments) -> np.ndarray:

@@ -23,6 +23,7 @@ contract, None on a robot), ``place()``, ``reset()``, ``world``.
 from __future__ import annotations
 
 import math
+from itertools import accumulate
 
 import numpy as np
 
@@ -30,13 +31,13 @@ from .._validate import pose_array
 from ..contract import Robot
 from ..errors import ConfigError
 from ..frames import robot_to_world, wrap_angle
-from ..kinematics import integrate_pose, integrate_poses, unicycle_to_wheels
+from ..kinematics import integrate_pose, unicycle_to_wheels
 from ..readings import Imu, Odometry
 from ..readings import Scan
 from ..spec import BURGER, LAB_LIMITS, LDS01, LidarSpec, Limits, RobotSpec
 from ..footprint import clearance_m, footprint_clearance_m, footprints_touch
 from .noise import SimNoise
-from .raycast import cast_rays
+from .raycast import WorldRays
 from ..world import World, load_world
 
 __all__ = ["SimRobot", "SUBSTEP_S"]
@@ -45,6 +46,27 @@ SUBSTEP_S = 0.01  # internal integration step [s]
 _BISECTION_STEPS = 16  # contact found to within 2^-16 of one internal step
 _SWEEP_TOLERANCE_M = 1e-4  # an arc this short (any point's travel) between free poses counts as free: overlap < 0.05 mm
 _BOUND_SLACK_M = 1e-9  # a remembered clearance bound must beat the margin by this much to be trusted
+_EPS = np.finfo(float).eps
+
+
+def _arcs(start, distances_m, turns_rad) -> list[tuple[float, float, float]]:
+    """The poses (x, y, theta) after each arc from ``start`` = (x, y, theta): ``kinematics.integrate_poses``.
+
+    Arc k has length ``distances_m[k]`` and turns by ``turns_rad[k]`` (lists of floats). For
+    the ten arcs of one ``sleep`` plain floats beat numpy's per-call cost; the operations are
+    integrate_poses' own, in its order (``accumulate`` is its cumsum), so the bits are too:
+        theta'_k = theta + sum_{j <= k} dtheta_j
+        x'_k = x + sum_{j <= k} d_j cos(theta'_j - dtheta_j / 2) sinc(dtheta_j / 2)   (y: sin)
+    """
+    x, y, theta = start
+    theta_after = [theta + turned for turned in accumulate(turns_rad)]
+    mid = [(after - turn) + 0.5 * turn for after, turn in zip(theta_after, turns_rad)]  # each arc's mean heading
+    half = [math.pi * (turn / (2.0 * math.pi)) or _EPS for turn in turns_rad]  # np.sinc's argument, never 0
+    shrink = [math.sin(h) / h for h in half]  # sinc(dtheta / 2): the chord over the arc
+    xs = accumulate(d * (math.cos(m) * k) for d, m, k in zip(distances_m, mid, shrink))
+    ys = accumulate(d * (math.sin(m) * k) for d, m, k in zip(distances_m, mid, shrink))
+    # theta wrapped to (-pi, pi] as frames.wrap_angle does
+    return [(x + dx, y + dy, math.pi - (math.pi - after) % (2.0 * math.pi)) for dx, dy, after in zip(xs, ys, theta_after)]
 
 
 class SimRobot(Robot):
@@ -142,14 +164,18 @@ class SimRobot(Robot):
 
         # 1. encoders: the wheels track their setpoints
         v_left_enc, v_right_enc = unicycle_to_wheels(v_cmd, w_cmd, self.spec.half_track_m)
-        # 2. the floor: true radius and slip
+        v_enc = 0.5 * (v_left_enc + v_right_enc)
+        # 2. the floor: true radius and slip, columns (left, right)
         slip = self._rng_motion.normal(0.0, noise.wheel_slip * math.sqrt(SUBSTEP_S / h), size=(n_steps, 2))
-        v_left = v_left_enc * self._radius_scale[0] * (1.0 + slip[:, 0])
-        v_right = v_right_enc * self._radius_scale[1] * (1.0 + slip[:, 1])
+        wheels = (1.0 + slip) * (v_left_enc * self._radius_scale[0], v_right_enc * self._radius_scale[1])
+        v_left, v_right = wheels[:, 0], wheels[:, 1]
         v_true = 0.5 * (v_right + v_left)
         w_true = (v_right - v_left) / (2.0 * self._half_track_true_m)
+        # 3. the gyro reads w + bias + white noise (its own generator: drawn before the contact test, the same numbers)
+        gyro_noise = self._rng_imu.normal(0.0, noise.gyro_noise_density / math.sqrt(h), size=n_steps)
+        gyro = w_true + self._gyro_bias_radps + gyro_noise
 
-        poses = integrate_poses(self._pose_true, v_true * h, w_true * h)
+        poses = np.array(_arcs(self._pose_true.tolist(), (v_true * h).tolist(), (w_true * h).tolist()))
         blocked_at = self._first_contact(poses, v_true, w_true, h)
         self._clearance_moved(float(np.sum(np.abs(v_true))) * h)
         if blocked_at is not None:
@@ -159,21 +185,18 @@ class SimRobot(Robot):
             if not self._in_contact:
                 self._record_event("collision", pose=contact_pose.tolist(), command=[v_cmd, w_cmd])
             self._in_contact = True
+            gyro = w_true + self._gyro_bias_radps + gyro_noise
         else:
             self._in_contact = False
 
-        # 3. gyro and IMU yaw
-        gyro_sigma = noise.gyro_noise_density / math.sqrt(h)
-        gyro = w_true + self._gyro_bias_radps + self._rng_imu.normal(0.0, gyro_sigma, size=n_steps)
-        yaw_steps = gyro * h
-        self._gyro_radps = float(gyro[-1])
         # 4. odometry: encoder distance along the IMU heading
-        v_enc = 0.5 * (v_left_enc + v_right_enc)
-        odom = integrate_poses(self._pose_odom, np.full(n_steps, v_enc * h), yaw_steps)
+        yaw_steps = gyro * h
+        odom = _arcs(self._pose_odom.tolist(), [v_enc * h] * n_steps, yaw_steps.tolist())
 
         self._t = t_start + dt_s
         self._pose_true = poses[-1].copy()
-        self._pose_odom = odom[-1].copy()
+        self._pose_odom = np.array(odom[-1])
+        self._gyro_radps = float(gyro[-1])
         self._imu_yaw += float(yaw_steps.sum())
         self._w_true = float(w_true[-1])
         self._encoder_twist = (v_enc, (v_right_enc - v_left_enc) / (2.0 * self.spec.half_track_m))
@@ -207,6 +230,7 @@ class SimRobot(Robot):
         self._command = (0.0, 0.0)
         self._scan_pose, self._scan_stamp, self._scan = pose.copy(), self._t, None
         self._clearance_known = None  # (world, lower bound [m] on the clearance of the true position)
+        self._ranges_cache = None  # (world, lidar, its WorldRays, beam angles, last pose cast, its ranges)
         self._in_contact = False  # placed on free floor: the next contact is a new collision
 
     def _first_contact(self, poses, v_true, w_true, h):
@@ -297,10 +321,32 @@ class SimRobot(Robot):
             world, bound = self._clearance_known
             self._clearance_known = (world, bound - distance_m)
 
+    def _true_ranges(self, pose: np.ndarray) -> np.ndarray:
+        """The exact range [m] of every beam from ``pose`` (+inf: no hit), cast again only when the pose or world changed.
+
+        What depends on the world alone (its shapes as ray-casting columns) and on the LiDAR
+        alone (its beam angles) is computed once; a robot standing still sees the same ranges
+        again (its noise is drawn anew in ``_cast_scan``).
+        """
+        cache = self._ranges_cache
+        if cache is None or cache[0] is not self.world or cache[1] is not self.lidar:
+            self._ranges_cache = cache = (self.world, self.lidar, WorldRays(self.world.segments, self.world.circle_array), self.lidar.beam_angles_rad, None, None)
+        world, lidar, rays, beam_angles_rad, last_pose, last_ranges = cache
+        if last_pose is not None and np.array_equal(last_pose, pose):
+            return last_ranges
+        # the sensor's origin in the world (frames.robot_to_world, one point)
+        x, y, theta = pose
+        c, s = np.cos(theta), np.sin(theta)
+        offset_x, offset_y = self.spec.lidar_offset_m
+        origin = (c * offset_x - s * offset_y + x, s * offset_x + c * offset_y + y)
+        true_m = rays(origin, theta + beam_angles_rad)
+        true_m.setflags(write=False)
+        self._ranges_cache = (world, lidar, rays, beam_angles_rad, pose.copy(), true_m)
+        return true_m
+
     def _cast_scan(self, pose: np.ndarray, stamp_s: float) -> Scan:
         lidar, noise = self.lidar, self.noise
-        origin = robot_to_world(np.asarray(self.spec.lidar_offset_m), pose)
-        true_m = cast_rays(origin, pose[2] + lidar.beam_angles_rad, self.world.segments, self.world.circle_array)
+        true_m = self._true_ranges(pose)
         in_window = (true_m >= lidar.range_min_m) & (true_m <= lidar.range_max_m)
         ranges = np.where(in_window, true_m, lidar.invalid_value)
         if noise.lidar_range > 0.0:
