@@ -172,7 +172,7 @@ class SimRobot(Robot):
         v_true = 0.5 * (v_right + v_left)
         w_true = (v_right - v_left) / (2.0 * self._half_track_true_m)
         # 3. the gyro reads w + bias + white noise (its own generator: drawn before the contact test, the same numbers)
-        gyro_noise = self._rng_imu.normal(0.0, noise.gyro_noise_density / math.sqrt(h), size=n_steps)
+        gyro_noise = self._rng_imu.normal(0.0, noise.gyro_noise_density_radps_rthz / math.sqrt(h), size=n_steps)
         gyro = w_true + self._gyro_bias_radps + gyro_noise
 
         poses = np.array(_arcs(self._pose_true.tolist(), (v_true * h).tolist(), (w_true * h).tolist()))
@@ -337,7 +337,7 @@ class SimRobot(Robot):
         # the sensor's origin in the world (frames.robot_to_world, one point)
         x, y, theta = pose
         c, s = np.cos(theta), np.sin(theta)
-        offset_x, offset_y = self.spec.lidar_offset_m
+        offset_x, offset_y = self.spec.lidar_offset_R
         origin = (c * offset_x - s * offset_y + x, s * offset_x + c * offset_y + y)
         true_m = rays(origin, theta + beam_angles_rad)
         true_m.setflags(write=False)
@@ -362,5 +362,5 @@ class SimRobot(Robot):
             lidar.range_min_m,
             lidar.range_max_m,
             stamp_s,
-            self.spec.lidar_offset_m,
+            self.spec.lidar_offset_R,
         )
