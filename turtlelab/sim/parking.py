@@ -11,14 +11,15 @@ Also reported: the smallest gap between the footprint and anything over the run
 (the report's method) and the run's duration.
 
 A sweep moves the bay and the obstacles by a few centimetres and changes the noise seed,
-case by case. Cases are independent, so they run in parallel processes when ``workers`` > 1.
+case by case. Cases are independent, so they run in parallel processes when ``workers`` > 1,
+or on any ``concurrent.futures.Executor`` (a Dask cluster among them: docs/grading_at_scale.md).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -195,15 +196,29 @@ def _run_case(args) -> list[dict]:
 
 @dataclass(frozen=True)
 class SweepResult:
-    """Rows of a sweep (one per case and method) and each method's success rate."""
+    """Rows of a sweep (one per case and method) and each method's success rate.
+
+    ``complete`` is False when the sweep was interrupted (Ctrl-C, the kernel's stop button):
+    the rows then hold the cases that had finished, ``n_cases`` says how many were asked
+    for, and the rates are over the finished cases only.
+    """
 
     rows: list[dict]
     methods: tuple[str, ...]
+    n_cases: int | None = None  # cases asked for (None: as many as the rows hold)
+    complete: bool = True
+
+    @property
+    def cases_done(self) -> int:
+        """How many cases finished."""
+        return len({r["case"] for r in self.rows})
 
     def success_rate(self, method: str) -> float:
         rows = [r for r in self.rows if r["method"] == method]
-        if not rows:
+        if method not in self.methods:
             raise unknown_name_error("method in this sweep", method, self.methods)
+        if not rows:
+            raise ConfigError(f"the sweep finished no case of method {method!r} (interrupted after {self.cases_done} of {self.n_cases} cases)")
         return sum(r["success"] for r in rows) / len(rows)
 
     def summary(self) -> list[dict]:
@@ -211,6 +226,8 @@ class SweepResult:
         table = []
         for method in self.methods:
             rows = [r for r in self.rows if r["method"] == method]
+            if not rows:
+                continue
             table.append(
                 {
                     "method": method,
@@ -234,13 +251,25 @@ def sweep(
     shift_m: float = 0.03,
     world: str = "parking",
     workers: int | None = 1,
-    progress: Callable[[int, int], None] | None = None,
+    executor: Executor | None = None,
+    progress: bool | Callable[[int, int], None] | None = None,
 ) -> SweepResult:
     """Run every method on ``n_cases`` perturbed copies of ``world``.
 
-    workers: 1 runs the cases here, one after the other; more (or None: one per CPU) runs
-    them in parallel processes. ``progress(done, total)`` is called after each case.
-    The result does not depend on ``workers``: case i always uses the same world and seed.
+    Where the cases run:
+      workers: 1 (default) runs them here, one after the other; more (or None: one per CPU)
+        in a pool of that many fresh processes, made and closed by the sweep;
+      executor: instead, any ``concurrent.futures.Executor`` you made (a process pool, or a
+        Dask cluster's ``client.get_executor()``); the sweep submits one task per case and
+        leaves the executor open.
+    The result does not depend on where the cases ran: case i always uses the same world and
+    seed, and the rows come back sorted by case and method.
+
+    progress: True shows a tqdm bar (a widget in a notebook, text in a terminal);
+    a callable ``progress(done, total)`` is called after each case instead.
+
+    Interrupting the sweep (KeyboardInterrupt: Ctrl-C, a notebook's stop button) cancels the
+    cases not started and returns the finished ones: a SweepResult with ``complete=False``.
     """
     if not (isinstance(n_cases, int) and n_cases > 0):
         raise ConfigError(f"n_cases must be a positive integer, got {n_cases!r}")
@@ -249,23 +278,66 @@ def sweep(
             raise unknown_name_error("parking method", method, METHODS)
     if workers is not None and not (isinstance(workers, int) and workers >= 1):
         raise ConfigError(f"workers must be None or an integer >= 1, got {workers!r}")
+    if executor is not None and not isinstance(executor, Executor):
+        raise ConfigError(f"executor must be a concurrent.futures.Executor (e.g. a Dask client's get_executor()), got {executor!r}")
+    if executor is not None and workers != 1:
+        raise ConfigError(f"pass workers or executor, not both: got workers={workers!r} and an executor (its own workers run the cases)")
     jobs = [(i, seed, tuple(methods), shift_m, world) for i in range(n_cases)]
     rows: list[dict] = []
+    report = _progress_reporter(progress, n_cases)
+    complete = True
+    try:
+        if executor is not None:
+            _run_on(executor, jobs, rows, report)
+        elif workers == 1:
+            for job in jobs:
+                rows.extend(_run_case(job))
+                report(len(rows) // len(methods))
+        else:
+            import multiprocessing
 
-    def collect(done, case_rows):
-        rows.extend(case_rows)
-        if progress is not None:
-            progress(done, n_cases)
-
-    if workers == 1:
-        for done, job in enumerate(jobs, 1):
-            collect(done, _run_case(job))
-    else:
-        import multiprocessing
-
-        # "spawn": a clean interpreter per worker, safe inside a Jupyter kernel's threads
-        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-            for done, case_rows in enumerate(pool.map(_run_case, jobs), 1):
-                collect(done, case_rows)
+            # "spawn": a clean interpreter per worker, safe inside a Jupyter kernel's threads
+            pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+            try:
+                _run_on(pool, jobs, rows, report)
+            finally:
+                pool.shutdown(wait=True, cancel_futures=True)
+    except KeyboardInterrupt:
+        complete = False
+    finally:
+        report(None)
     rows.sort(key=lambda r: (r["case"], methods.index(r["method"])))
-    return SweepResult(rows, tuple(methods))
+    return SweepResult(rows, tuple(methods), n_cases, complete)
+
+
+def _run_on(executor: Executor, jobs: list, rows: list[dict], report) -> None:
+    """Submit one task per case to ``executor``, collect the rows as cases finish; on any error, cancel the rest."""
+    futures = [executor.submit(_run_case, job) for job in jobs]
+    try:
+        for done, future in enumerate(as_completed(futures), 1):
+            rows.extend(future.result())
+            report(done)
+    finally:
+        for future in futures:
+            future.cancel()
+
+
+def _progress_reporter(progress, total: int):
+    """``report(done)`` after each case and ``report(None)`` at the end, for the kind of ``progress`` given."""
+    if progress is None or progress is False:
+        return lambda done: None
+    if progress is True:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=total, desc="sweep", unit="case")
+
+        def report(done):
+            if done is None:
+                bar.close()
+            else:
+                bar.update(done - bar.n)
+
+        return report
+    if callable(progress):
+        return lambda done: None if done is None else progress(done, total)
+    raise ConfigError(f"progress must be True, False, None or a callable progress(done, total), got {progress!r}")
