@@ -28,7 +28,7 @@ def test_any_executor_gives_the_serial_rows(serial):
 def test_a_dask_cluster_gives_the_serial_rows_and_leaves_no_process_behind(serial):
     import distributed  # the scale extra, part of the test extra
     before = set(multiprocessing.active_children())
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None) as cluster:
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0") as cluster:
         with distributed.Client(cluster) as client:
             on_dask = sweep(**CASES, executor=client.get_executor())
             assert len(client.scheduler_info()["workers"]) == 2
