@@ -34,6 +34,8 @@ def main(argv=None) -> None:
     parser.add_argument("--cases", type=int, default=16, help="cases per sweep")
     parser.add_argument("--rounds", type=int, default=3, help="interleaved sweeps per executor")
     args = parser.parse_args(argv)
+    if args.rounds < 2:
+        parser.error("--rounds must be at least 2 (the table gives quartiles)")
     import distributed
 
     spawn = multiprocessing.get_context("spawn")
