@@ -56,3 +56,52 @@ def test_an_unknown_wrong_answer_names_the_case_and_what_came_back():
 def test_an_answer_that_raises_is_reported_not_propagated():
     report = TOY.evaluate(lambda x, y: 1 / 0)
     assert not report.passed and "ZeroDivisionError" in report.text
+
+
+# ----- a function checked once and unchanged since is not run again -------------------------------
+SCALE = 1.0
+calls = []
+
+
+def _helper(x, y):
+    calls.append((x, y))
+    return SCALE * math.hypot(x, y)
+
+
+def _student(x, y):
+    return _helper(x, y)
+
+
+def _fresh_toy():
+    return Exercise("0.2", "length of a vector", reference=_hypot, cases=TOY.cases, arg_names=("x", "y"), mistakes=TOY.mistakes)
+
+
+def test_an_unchanged_function_gets_its_report_again_without_running():
+    toy = _fresh_toy()
+    calls.clear()
+    first = toy.evaluate(_student)
+    assert first.passed and len(calls) == len(toy.cases)
+    assert toy.evaluate(_student) is first and len(calls) == len(toy.cases)  # the use cell after the check
+
+
+def test_a_global_rebound_even_in_a_function_called_is_checked_afresh():
+    global SCALE
+    toy = _fresh_toy()
+    assert toy.evaluate(_student).passed
+    SCALE = 2.0  # a gain rebound in another cell: _student itself is the same object
+    try:
+        report = toy.evaluate(_student)
+        assert not report.passed and "expected: 5" in report.text and "got:      10" in report.text
+    finally:
+        SCALE = 1.0
+    assert toy.evaluate(_student).passed
+
+
+def test_a_function_defined_again_is_checked_afresh_and_the_reference_runs_once_per_process():
+    toy = _fresh_toy()
+    reference_calls = []
+    counted = Exercise("0.3", "length", reference=lambda x, y: reference_calls.append(1) or math.hypot(x, y), cases=TOY.cases, arg_names=("x", "y"))
+    for _ in range(3):
+        assert not counted.evaluate(lambda x, y: x + y).passed  # a new function object each time: evaluated each time
+    assert len(reference_calls) == len(TOY.cases)
+    assert toy.evaluate(lambda x, y: math.hypot(x, y)).passed and not toy.evaluate(lambda x, y: x * x + y * y).passed

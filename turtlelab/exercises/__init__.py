@@ -32,26 +32,32 @@ __all__ = ["check", "use", "exercise", "all_exercises", "Exercise", "Case", "Mis
 LAB_MODULES = ("lab01", "lab02", "lab03", "lab04", "lab05", "lab06", "lab07")
 
 
+def _lab_exercises(name: str) -> dict[str, Exercise]:
+    """The exercises of one lab module ("lab06"), by id; none for a lab without exercises yet."""
+    try:
+        module = importlib.import_module(f".{name}", __name__)
+    except ModuleNotFoundError as error:
+        if error.name != f"{__name__}.{name}":
+            raise
+        return {}
+    return {item.exercise_id: item for item in module.EXERCISES}
+
+
 def all_exercises() -> dict[str, Exercise]:
     """Every exercise of every lab, by id ("1.1", "1.2", ...), in teaching order."""
     found: dict[str, Exercise] = {}
     for name in LAB_MODULES:
-        try:
-            module = importlib.import_module(f".{name}", __name__)
-        except ModuleNotFoundError as error:
-            if error.name != f"{__name__}.{name}":
-                raise
-            continue  # a lab without exercises yet
-        for item in module.EXERCISES:
-            found[item.exercise_id] = item
+        found.update(_lab_exercises(name))
     return found
 
 
 def exercise(exercise_id: str) -> Exercise:
-    """The exercise with this id, e.g. ``exercise("2.1")``."""
-    exercises = all_exercises()
+    """The exercise with this id, e.g. ``exercise("2.1")``; only its own lab's module is imported."""
+    lab, _, _ = str(exercise_id).partition(".")
+    module = f"lab{lab.zfill(2)}" if lab.isdigit() else ""
+    exercises = _lab_exercises(module) if module in LAB_MODULES else {}
     if exercise_id not in exercises:
-        raise unknown_name_error("exercise", exercise_id, exercises)
+        raise unknown_name_error("exercise", exercise_id, all_exercises())
     return exercises[exercise_id]
 
 

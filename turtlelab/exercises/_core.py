@@ -17,7 +17,8 @@ lines, not as a traceback (``_render_traceback_``, the hook IPython asks of an e
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+import types
+from collections.abc import Callable, MutableMapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -117,16 +118,30 @@ class Exercise:
     compare: Callable[[Any, Any], bool] = same_answer
     points: int = 1
     default_hint: str = "compare your function with the equation in the task above, one term at a time."
+    _memo: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     # ----- the check --------------------------------------------------------------------------
     def evaluate(self, answer: Callable[..., Any] | None) -> Report:
-        """Run ``answer`` on every case and say what was found (never raises for a wrong answer)."""
+        """Run ``answer`` on every case and say what was found (never raises for a wrong answer).
+
+        The reference's answers are computed once per process, and so is the report on a
+        function already checked and unchanged since (see :func:`remembered`): a lab's
+        ``use`` cell after its ``check`` cell costs nothing.
+        """
         if answer is None or not callable(answer):
             return self._not_done(f"no function to check (got {answer!r})")
+        return remembered(self._memo, answer, lambda: self._evaluate(answer))
+
+    def _expected(self) -> list[Any]:
+        """The reference's answer on each case, computed on the first check of the process."""
+        if "expected" not in self._memo:
+            self._memo["expected"] = [self.reference(*case.args, **case.kwargs) for case in self.cases]
+        return self._memo["expected"]
+
+    def _evaluate(self, answer: Callable[..., Any]) -> Report:
         answers = []
         first_wrong = None
-        for case in self.cases:
-            expected = self.reference(*case.args, **case.kwargs)
+        for case, expected in zip(self.cases, self._expected()):
             try:
                 got = answer(*case.args, **case.kwargs)
             except NotImplementedError:
@@ -201,6 +216,57 @@ class Exercise:
 
 
 _FAILED = object()
+MEMO_SIZE = 8  # reports kept per exercise
+
+
+def remembered(memo: MutableMapping, answer: Callable[..., Any], evaluate: Callable[[], Report]) -> Report:
+    """``evaluate()``, or the report it gave before for this very function, unchanged since.
+
+    Unchanged means: the same function object, with the same code, defaults, closure and the
+    same objects bound to the global names it uses (and to those of the functions it calls).
+    A student who edits a cell and runs it defines a new function; one who rebinds a gain
+    (``K_Y = 4``) changes a global it uses: both are checked afresh. A global changed in place
+    (an array's element) is not seen. Callables other than plain functions are always checked.
+    """
+    if not isinstance(answer, types.FunctionType):
+        return evaluate()
+    depends_on = _dependencies(answer)
+    entry = memo.get(id(answer))
+    if entry is not None and entry[0] is answer and len(entry[1]) == len(depends_on) and all(a is b for a, b in zip(entry[1], depends_on)):
+        return entry[2]
+    report = evaluate()
+    memo[id(answer)] = (answer, depends_on, report)  # holding the objects keeps their ids from being reused
+    reports = [key for key in memo if isinstance(key, int)]
+    for key in reports[: max(0, len(reports) - MEMO_SIZE)]:
+        del memo[key]
+    return report
+
+
+def _dependencies(function: types.FunctionType, depth: int = 3, seen: set | None = None) -> list[Any]:
+    """The objects a plain function's answers depend on: its code, defaults, closure, the globals it names; those of the functions it calls, ``depth`` deep."""
+    seen = set() if seen is None else seen
+    if id(function) in seen:
+        return []
+    seen.add(id(function))
+    code = function.__code__
+    found: list[Any] = [function, code, function.__defaults__, function.__kwdefaults__]
+    for cell in function.__closure__ or ():
+        try:
+            found.append(cell.cell_contents)
+        except ValueError:  # an empty cell
+            found.append(None)
+    names, codes = set(), [code]
+    while codes:  # the names of nested code too: comprehensions, lambdas
+        current = codes.pop()
+        names.update(current.co_names)
+        codes += [c for c in current.co_consts if isinstance(c, types.CodeType)]
+    for name in sorted(names):
+        if name in function.__globals__:
+            value = function.__globals__[name]
+            found.append(value)
+            if depth and isinstance(value, types.FunctionType):
+                found += _dependencies(value, depth - 1, seen)
+    return found
 
 
 def _call_quietly(function: Callable[..., Any], case: Case) -> Any:

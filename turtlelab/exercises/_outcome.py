@@ -18,10 +18,10 @@ from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
-from ._core import FAIL_MARK, PASS_MARK, Exercise, Report
+from ._core import FAIL_MARK, PASS_MARK, Exercise, Report, remembered
 
 __all__ = ["RunResult", "OutcomeMistake", "OutcomeExercise", "StudentError"]
 
@@ -74,15 +74,23 @@ class OutcomeExercise:
     mistakes: Sequence[OutcomeMistake] = ()
     points: int = 1
     default_hint: str = "watch one run (the cells below draw it) and compare what the robot does with the task above."
+    _memo: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         if not 0 < self.required <= self.n_runs:
             raise ValueError(f"required must be in 1..n_runs={self.n_runs}, got {self.required!r}")
 
     def evaluate(self, answer: Callable[..., Any] | None) -> Report:
-        """Run ``answer`` on every scenario and say what was found (never raises for a wrong answer)."""
+        """Run ``answer`` on every scenario and say what was found (never raises for a wrong answer).
+
+        The scenarios repeat exactly, so a function already checked and unchanged since gets
+        the report it had (``remembered``): the lab's ``use`` cell after the check is free.
+        """
         if answer is None or not callable(answer):
             return self._not_done(f"no function to check (got {answer!r})")
+        return remembered(self._memo, answer, lambda: self._evaluate(answer))
+
+    def _evaluate(self, answer: Callable[..., Any]) -> Report:
         results: list[RunResult] = []
         for index in range(self.n_runs):
             try:

@@ -121,21 +121,21 @@ def _guarded(step):
     from ._core import _show
 
     def guarded(pose_BR):
-        given = f"pose_BR={_show(np.asarray(pose_BR))}"
+        given = np.array(pose_BR, dtype=float)  # kept before the step runs (it may change pose_BR), shown only on an error
         try:
             command = step(pose_BR)
         except NotImplementedError:
             raise
         except Exception as error:  # noqa: BLE001 - a student's bug, reported in words
-            raise StudentError(error, given) from error
+            raise StudentError(error, f"pose_BR={_show(given)}") from error
         if command is None:
             return None
         try:
             v, w = (float(c) for c in command)
         except (TypeError, ValueError):
-            raise StudentError(TypeError(f"returned {command!r}; a step returns (v_mps, w_radps) or None"), given) from None
+            raise StudentError(TypeError(f"returned {command!r}; a step returns (v_mps, w_radps) or None"), f"pose_BR={_show(given)}") from None
         if not (math.isfinite(v) and math.isfinite(w)):
-            raise StudentError(ValueError(f"returned ({v}, {w}); v and w must be finite"), given)
+            raise StudentError(ValueError(f"returned ({v}, {w}); v and w must be finite"), f"pose_BR={_show(given)}")
         return v, w
 
     return guarded

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..docking import Docker, DockStep
-from ..frames import compose, relative_pose, robot_to_world
+from ..frames import compose, robot_to_world, world_to_robot
 from ..run import Trace, run
 from ..spec import BURGER
 from ..world import World, load_world
@@ -100,8 +100,7 @@ def _verdict(trace: Trace, outcome: ParkingOutcome, docker: Docker, bay) -> tupl
 
 def _corners_in_bay(pose_WR, bay) -> np.ndarray:
     """(k, 2) footprint corners in the bay frame B (x into the bay, origin at its centre)."""
-    corners_W = robot_to_world(BURGER.footprint, pose_WR)
-    return np.array([relative_pose(bay.pose, [x, y, 0.0])[:2] for x, y in corners_W])
+    return world_to_robot(robot_to_world(BURGER.footprint, pose_WR), bay.pose)
 
 
 def _collision(pose_WR, bay, t_s: float) -> tuple[str, str]:
