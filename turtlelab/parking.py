@@ -69,6 +69,11 @@ class ReportParker:
         sideways by the scan offset; within ``lookahead_m`` of the goal it steers to the
         goal itself (the parking spot does not move)
     scan_stop_s: the stop at each waypoint, where the scan is kept in the trace
+    shift_target: None (the offset of ``rule``), or your own shift, called at every step as
+        ``shift_target(target_W, pose_WR, closest_R, parking_mode, box)`` -> (2,) the point to
+        steer to, with the point ahead on the path, the pose, the closest return of the
+        scan's 180 deg view in the robot frame (or None) and the search box (lab 06's
+        exercise 6.1); ``rule`` is then not used
 
     ``offsets`` records (t_s, offset_m, parking_mode) at every step.
     """
@@ -84,6 +89,7 @@ class ReportParker:
         gains: Gains = Gains(k_x=0.8, k_theta=2.5, tolerance_m=0.02),
         scan_stop_s: float = 0.4,
         limits: Limits = LAB_LIMITS,
+        shift_target=None,
     ):
         path = np.asarray(path_W, dtype=float)
         if path.ndim != 2 or path.shape[1] != 2 or len(path) < 2 or not np.all(np.isfinite(path)):
@@ -98,6 +104,9 @@ class ReportParker:
         self.gains = instance_of("gains", gains, Gains, "turtlelab.Gains")
         self.scan_stop_s = nonnegative_float("scan_stop_s", scan_stop_s)
         self.limits = instance_of("limits", limits, Limits, "turtlelab.Limits")
+        if shift_target is not None and not callable(shift_target):
+            raise ConfigError(f"shift_target must be None or a function (target_W, pose_WR, closest_R, parking_mode, box) -> (2,), got {shift_target!r}")
+        self.shift_target = shift_target
         self.segment = 0
         self.offsets: list[tuple[float, float, bool]] = []
         self._stop_until: float | None = None
@@ -128,13 +137,18 @@ class ReportParker:
 
         parking_mode = bool(np.hypot(*(pose[:2] - self.goal)) < self.parking_radius_m)
         offset = scan_offset(obs.scan, self.box, parking_mode=parking_mode, rule=self.rule)
-        self.offsets.append((obs.t_s, offset.offset_m, parking_mode))
         carrot_s = max(s, 0.0) + self.lookahead_m
-        if last and carrot_s >= length:
-            target = b  # the goal itself: the parking spot is not shifted
+        ahead = a + e * min(carrot_s, length) / length  # the point ahead on the path
+        if self.shift_target is None:
+            offset_m = offset.offset_m
+            shifted = ahead + offset_m * _left(pose[2])  # moved along the robot's y axis by the offset
         else:
-            # the point ahead on the path, shifted along the robot's y axis by the offset
-            target = a + e * min(carrot_s, length) / length + offset.offset_m * _left(pose[2])
+            closest = None if offset.closest is None else offset.closest.point
+            shifted = np.asarray(self.shift_target(ahead, pose, closest, parking_mode, self.box), dtype=float)
+            offset_m = float(np.dot(shifted - ahead, _left(pose[2])))
+        self.offsets.append((obs.t_s, offset_m, parking_mode))
+        # within lookahead_m of the goal: the goal itself, the parking spot is not shifted
+        target = b if last and carrot_s >= length else shifted
         step = move_to(target, pose, self.gains, self.limits)
         if last and step.arrived:
             return None

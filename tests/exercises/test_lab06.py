@@ -92,3 +92,32 @@ def test_docker_steers_on_the_bay_the_scan_sees():
 def test_docker_rejects_a_step_that_is_no_function():
     with pytest.raises(TypeError, match="step must be a function"):
         Docker(0.5, (0, 0, 0), (0.3, 0.3))
+
+
+def test_6_1_drives_the_report_parker_as_the_packages_proportional_rule_does():
+    """Lab 06 runs its proportional parks with the student's shifted_target: the reference gives the package's run."""
+    from turtlelab.sim.parking import run_parking
+
+    box = SearchBox(0.30, 0.25)
+    trace, outcome, parker = run_parking("report-proportional", seed=0, box=box)
+    trace_6, outcome_6, parker_6 = run_parking("report-proportional", seed=0, box=box, shift_target=shifted_target)
+    assert parker_6.shift_target is shifted_target
+    assert np.allclose(trace_6.truth, trace.truth, atol=1e-9) and outcome_6.success == outcome.success
+    assert np.allclose(np.array(parker_6.offsets, dtype=float), np.array(parker.offsets, dtype=float), atol=1e-12)
+    assert any(offset != 0.0 for _, offset, _ in parker_6.offsets)  # the shift was used, not only called
+
+
+def test_6_1_a_wrong_shift_changes_the_run_and_a_bad_one_is_refused():
+    from turtlelab.errors import ConfigError
+    from turtlelab.exercises.lab06 import _toward
+    from turtlelab.sim.parking import run_parking
+
+    box = SearchBox(0.30, 0.25)
+    right = run_parking("report-proportional", seed=0, box=box, shift_target=shifted_target)[2]
+    wrong = run_parking("report-proportional", seed=0, box=box, shift_target=_toward)[2]
+    first = next(i for i, (_, offset, _) in enumerate(right.offsets) if offset != 0.0)
+    assert wrong.offsets[first][1] == pytest.approx(-right.offsets[first][1])  # toward the obstacle: the sign flips
+    with pytest.raises(ConfigError, match="shift_target must be None or a function"):
+        run_parking("report", seed=0, shift_target=0.15)
+    with pytest.raises(ConfigError, match="shift_target is for the report's methods"):
+        run_parking("bay", seed=0, shift_target=shifted_target)

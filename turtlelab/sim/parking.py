@@ -128,12 +128,18 @@ def judge_parking(
     )
 
 
-def make_parker(method: str, nominal: World, *, bay: str = "P", box: SearchBox = SearchBox()):
-    """The controller of ``method`` for a world whose map is ``nominal`` (the robot's prior)."""
+def make_parker(method: str, nominal: World, *, bay: str = "P", box: SearchBox = SearchBox(), shift_target=None):
+    """The controller of ``method`` for a world whose map is ``nominal`` (the robot's prior).
+
+    ``shift_target``: the report's methods only, a function that shifts the point ahead on
+    the path instead of the method's offset rule (``ReportParker``; lab 06's exercise 6.1).
+    """
     target = nominal.bays[bay]
     if method in ("report", "report-proportional"):
         rule = "proportional" if method == "report-proportional" else "constant"
-        return ReportParker(report_path(nominal.start_pose, target.pose), box=box, rule=rule)
+        return ReportParker(report_path(nominal.start_pose, target.pose), box=box, rule=rule, shift_target=shift_target)
+    if shift_target is not None and method in METHODS:
+        raise ConfigError(f"shift_target is for the report's methods ('report', 'report-proportional'), got method {method!r}")
     if method == "bay":
         return BayParker(target.pose, target.size)
     raise unknown_name_error("parking method", method, METHODS)
@@ -149,14 +155,16 @@ def run_parking(
     bay: str = "P",
     box: SearchBox = SearchBox(),
     max_time_s: float = 60.0,
+    shift_target=None,
 ) -> tuple[Trace, ParkingOutcome, object]:
     """Run ``method`` in ``world`` (the truth) with the map ``nominal`` (default: the same world).
 
     Returns (trace, outcome, controller); the controller keeps what it decided on the way.
+    ``shift_target``: see ``make_parker``.
     """
     world = world if isinstance(world, World) else load_world(world)
     nominal = world if nominal is None else nominal if isinstance(nominal, World) else load_world(nominal)
-    parker = make_parker(method, nominal, bay=bay, box=box)
+    parker = make_parker(method, nominal, bay=bay, box=box, shift_target=shift_target)
     robot = SimRobot(world, seed=seed, noise=noise)
 
     # a touch already fails the park: end the run there rather than push on to the timeout
