@@ -73,3 +73,20 @@ def test_odometry_drifts_more_over_the_second_lap_for_most_seeds():
         half = len(odometry) // 2
         grows.append(odometry[half:].mean() > 1.5 * odometry[:half].mean())
     assert np.mean(grows) >= 0.75, f"odometry's error grew by half over lap 2 for only {np.mean(grows):.0%} of the seeds"
+
+
+def _commands_lap(seed: int, noise: EkfNoise) -> tuple[float, float, float]:
+    """Section 7: one lap predicted from the commands; (NEES share in the band, share above it, RMS [m])."""
+    trace, ekf = square_course(turtlelab.connect("sim", world="square", seed=seed), ROOM, noise, laps=1, motion="command")
+    values = nees(trace.truth[:-1], ekf.history.x, ekf.history.P)
+    rms_m = float(np.sqrt(np.mean(np.sum((ekf.history.x[:, :2] - trace.truth[:-1, :2]) ** 2, axis=1))))
+    return share_inside(values, BAND), float(np.mean(values > BAND[1])), rms_m
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_on_commands_odometrys_q_is_overconfident_and_for_commands_consistent_for_the_seed(seed):
+    """Section 7's claims, as the lab checks them for its SEED (it pinned seed 4 before: the old bounds failed on 8 of 30)."""
+    odometry_in, odometry_above, _ = _commands_lap(seed, EkfNoise())
+    commands_in, commands_above, rms_m = _commands_lap(seed, EkfNoise.for_commands())
+    assert commands_in > 0.8 and rms_m < 0.01, (seed, commands_in, rms_m)
+    assert odometry_above > max(0.025, commands_above) and odometry_in < commands_in, (seed, odometry_above, commands_above, odometry_in, commands_in)
