@@ -64,6 +64,8 @@ def _serve_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--port", type=int, default=9090, help="WebSocket port (rosbridge's default: 9090)")
     parser.add_argument("--seed", type=int, default=None, help="seed of the robot's noise")
     parser.add_argument("--no-noise", action="store_true", help="a perfect robot: exact odometry and scans")
+    parser.add_argument("--rate", type=float, default=1.0, help="simulated seconds per wall second (2: twice as fast); not 1: simulated time on /clock")
+    parser.add_argument("--clock", action=argparse.BooleanOptionalAction, default=None, help="publish /clock (default: when --rate is not 1)")
 
 
 @command("serve", "serve a simulated world as a virtual TurtleBot3 over rosbridge", _serve_arguments)
@@ -73,7 +75,10 @@ def _serve(args: argparse.Namespace) -> int:
     from .sim.server import VirtualTurtleBot
 
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(message)s")
-    bot = VirtualTurtleBot(args.world, seed=args.seed, noise=not args.no_noise, profile=args.profile, host=args.host, port=args.port)
+    bot = VirtualTurtleBot(
+        args.world, seed=args.seed, noise=not args.no_noise, profile=args.profile, host=args.host, port=args.port,
+        real_time_factor=args.rate, publish_clock=args.clock,
+    )
     try:
         bot.start()
         print(f"virtual TurtleBot3 ({args.profile}, world {bot.world.name}) on {bot.url}; Ctrl-C stops it", flush=True)

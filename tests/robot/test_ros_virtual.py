@@ -2,8 +2,9 @@
 
 Each test serves a simulated Burger on an ephemeral port of 127.0.0.1 and drives it through
 ``turtlelab.connect("ros", ...)``: the full protocol path a real robot would see. The
-server runs ``SPEEDUP`` times faster than real time to keep the suite quick; the client's
-own timing (10 Hz keep-alive, 0.5 s deadman) stays in wall time.
+server runs ``SPEEDUP`` times faster than real time to keep the suite quick, and publishes
+no /clock, as a real robot does: the client's own timing (10 Hz keep-alive, 0.5 s deadman)
+stays in wall time. ``test_ros_sim_time.py`` tests the client following /clock.
 """
 
 from __future__ import annotations
@@ -35,8 +36,8 @@ SPEEDUP = 4.0
 def serve():
     bots = []
 
-    def start(world="empty", profile="humble", port=0, real_time_factor=SPEEDUP, **options):
-        bot = VirtualTurtleBot(world=world, profile=profile, port=port, real_time_factor=real_time_factor, **options).start()
+    def start(world="empty", profile="humble", port=0, real_time_factor=SPEEDUP, publish_clock=False, **options):
+        bot = VirtualTurtleBot(world=world, profile=profile, port=port, real_time_factor=real_time_factor, publish_clock=publish_clock, **options).start()
         bots.append(bot)
         return bot
 
@@ -205,7 +206,7 @@ def test_after_a_reconnect_zero_goes_first_and_nothing_stale_is_flushed(serve, c
         time.sleep(0.05)
 
     received = []
-    fresh = VirtualTurtleBot(world="empty", profile="humble", port=port, real_time_factor=SPEEDUP)
+    fresh = VirtualTurtleBot(world="empty", profile="humble", port=port, real_time_factor=SPEEDUP, publish_clock=False)
     original = fresh._on_cmd_vel
     fresh._on_cmd_vel = lambda message: (received.append(message["linear"]["x"]), original(message))
     fresh.start()

@@ -10,6 +10,8 @@ connect_timeout_s                          5.0        give up connecting (and wa
 deadman_s                                  0.5        a command expires this long after the last drive/sleep
 odom_timeout_s                             0.5        stop when /odom is silent this long
 scan_timeout_s                             1.0        stop when /scan is silent this long
+use_sim_time       TURTLELAB_ROS_SIM_TIME  auto       follow /clock: auto (when the robot publishes it), 1 or 0
+clock_timeout_s                            0.5        stop when the followed /clock is silent this long (wall time)
 limits                                     LAB        the velocity envelope
 =================  ======================  =========  ==============================================
 
@@ -17,6 +19,14 @@ An argument wins over its environment variable. Simulator options are accepted s
 runs unchanged with ``TURTLELAB_BACKEND=ros``: ``world`` and ``start`` say where the robot
 stands in the lab's frame (odometry is reported in that frame), ``seed`` and ``noise``
 have nothing to act on. A warning says so once per connect, since the real room is used.
+The world is kept as the map of the room (``robot.world``).
+
+Time follows ``/clock`` when the robot publishes it, as ROS nodes do with ``use_sim_time``:
+only a simulator publishes it (the virtual TurtleBot3, Gazebo), and its time is then the
+robot's, whatever its speed; keeping wall time against a simulator running ten times faster
+would let the robot drive 5 s of its time on a 0.5 s deadman. A real TurtleBot3 publishes
+no ``/clock``, so nothing changes there. ``use_sim_time=False`` keeps wall time anyway;
+``True`` refuses a robot without ``/clock``.
 """
 
 from __future__ import annotations
@@ -36,11 +46,13 @@ from .link import RosbridgeLink
 from ..ros.profiles import profile_named
 from .ros_robot import RosRobot
 
-__all__ = ["connect_ros", "SimulatorOptionWarning", "BeyondSpecWarning", "HOST_ENV", "PORT_ENV", "PROFILE_ENV"]
+__all__ = ["connect_ros", "SimulatorOptionWarning", "BeyondSpecWarning", "HOST_ENV", "PORT_ENV", "PROFILE_ENV", "SIM_TIME_ENV"]
 
 HOST_ENV = "TURTLELAB_ROS_HOST"
 PORT_ENV = "TURTLELAB_ROS_PORT"
 PROFILE_ENV = "TURTLELAB_ROS_PROFILE"
+SIM_TIME_ENV = "TURTLELAB_ROS_SIM_TIME"
+_SIM_TIME_WORDS = {"auto": None, "1": True, "true": True, "yes": True, "0": False, "false": False, "no": False}
 
 _HOST_PATTERN = re.compile(r"^[A-Za-z0-9.\-:\[\]]+$")  # a name, IPv4 or bracketed IPv6, no scheme or path
 
@@ -97,6 +109,17 @@ def _profile(value):
         raise ConfigError(f"{error} (from {PROFILE_ENV})" if source != "profile" else str(error)) from None
 
 
+def _use_sim_time(value) -> bool | None:
+    if value is not None:
+        if not isinstance(value, bool):
+            raise ConfigError(f"use_sim_time must be None (auto: follow /clock when the robot publishes it), True or False, got {value!r}")
+        return value
+    raw = os.environ.get(SIM_TIME_ENV, "").strip().lower()
+    if raw and raw not in _SIM_TIME_WORDS:
+        raise ConfigError(f"{SIM_TIME_ENV} must be one of {sorted(_SIM_TIME_WORDS)}, got {raw!r}")
+    return _SIM_TIME_WORDS.get(raw)
+
+
 def _start_pose(world, start) -> np.ndarray | None:
     """The lab-frame pose the robot stands at: ``start`` (a pose or a goal/bay name) or the world's start."""
     if world is None and start is None:
@@ -121,6 +144,8 @@ def connect_ros(
     deadman_s: float = 0.5,
     odom_timeout_s: float = 0.5,
     scan_timeout_s: float = 1.0,
+    use_sim_time: bool | None = None,
+    clock_timeout_s: float = 0.5,
     world=None,
     start=None,
     seed=None,
@@ -138,7 +163,9 @@ def connect_ros(
         "deadman_s": positive_float("deadman_s", deadman_s),
         "odom_timeout_s": positive_float("odom_timeout_s", odom_timeout_s),
         "scan_timeout_s": positive_float("scan_timeout_s", scan_timeout_s),
+        "clock_timeout_s": positive_float("clock_timeout_s", clock_timeout_s),
     }
+    sim_time = _use_sim_time(use_sim_time)
     republish_period_s = 0.1
     if timeouts["deadman_s"] <= republish_period_s:
         raise ConfigError(f"deadman_s must exceed the 0.1 s re-publish period, got {deadman_s!r}")
@@ -152,8 +179,12 @@ def connect_ros(
             BeyondSpecWarning,
             stacklevel=3,
         )
-    start_pose = _start_pose(world, start)
     ignored = {k: v for k, v in {"world": world, "start": start, "seed": seed, "noise": noise}.items() if v is not None}
+    if isinstance(ignored.get("world"), World):
+        ignored["world"] = ignored["world"].name
+    if world is not None and not isinstance(world, World):
+        world = load_world(world)
+    start_pose = _start_pose(world, start)
     if ignored:
         where = (
             f"odometry is reported in the lab's frame, with the robot standing at {np.round(start_pose, 3).tolist()} "
@@ -169,4 +200,6 @@ def connect_ros(
         )
     transport = None if os.environ.get("ROSLIBPY_TRANSPORT") else "asyncio"
     link = RosbridgeLink(host, port, transport=transport)
-    return RosRobot(link, profile=chosen, limits=limits, start=start_pose, republish_period_s=republish_period_s, **timeouts)
+    return RosRobot(
+        link, profile=chosen, limits=limits, start=start_pose, world=world, use_sim_time=sim_time, republish_period_s=republish_period_s, **timeouts
+    )

@@ -22,14 +22,24 @@ What it cannot do: stop a robot whose process got SIGKILL, or whose laptop lost 
 Wi-Fi for good - a ROS 2 TurtleBot3 keeps its last command. Run the robot-side watchdog of
 docs/real_robot.md.
 
-Clock: ``time()`` is wall time since connect [s] on this computer (``time.monotonic``);
-readings are stamped with their arrival in that clock, since the robot's clock need not
+Clock: ``time()`` is the robot's time since connect [s]: wall time on this computer
+(``time.monotonic``), or, when the robot publishes ``/clock`` (a simulator: ROS's
+``use_sim_time``), simulated time (:mod:`turtlelab.robot.clock`). Every duration above -
+sleeps, the deadman, the keep-alive period, stale sensors - is counted in that time; a
+``/clock`` silent for ``clock_timeout_s`` of wall time stops the robot like a stale sensor.
+Readings are stamped with their arrival in that clock, since the robot's clock need not
 agree with the laptop's.
+
+Simulator only: a robot that also offers ``/sim/ground_truth`` reports its true pose
+(``true_pose()``) when the lab gave the map of the room (``world``), so the labs' guarded
+judgements (``sim_world(robot)``) run over ROS too; its ``/sim/events`` (collisions) become
+events, and a ``start`` is taken there on ``/sim/place`` as a student carries the robot to its mark.
 """
 
 from __future__ import annotations
 
 import atexit
+import json
 import logging
 import math
 import threading
@@ -40,6 +50,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..contract import Robot
+from .clock import CLOCK_TOPIC, SimClock, WallClock
 from ..errors import TurtlelabError
 from ..frames import compose, inverse, wrap_angle
 from ..readings import Imu, Odometry
@@ -47,7 +58,7 @@ from ..readings import Scan
 from ..spec import LAB_LIMITS, Limits
 from . import exit_stops
 from .link import RobotConnectionError
-from ..ros.messages import MessageError, cmd_vel_message, imu_from_message, odometry_from_message, scan_from_message
+from ..ros.messages import MessageError, cmd_vel_message, imu_from_message, odometry_from_message, scan_from_message, yaw_quaternion
 from ..ros.profiles import Profile, profile_from_types
 
 __all__ = ["RosRobot", "SafetyStopError", "SensorTimeoutError", "TOPICS"]
@@ -56,6 +67,8 @@ LOGGER = logging.getLogger("turtlelab.robot")
 
 # the Burger's topic names, the same on every profile
 TOPICS = {"cmd_vel": "/cmd_vel", "odom": "/odom", "scan": "/scan", "imu": "/imu"}
+# what only a simulator offers
+SIM_TOPICS = {"truth": "/sim/ground_truth", "events": "/sim/events", "place": "/sim/place"}
 
 
 class SafetyStopError(TurtlelabError, RuntimeError):
@@ -64,6 +77,20 @@ class SafetyStopError(TurtlelabError, RuntimeError):
 
 class SensorTimeoutError(TurtlelabError, TimeoutError):
     """A sensor reading was asked for, but its topic has been silent for too long."""
+
+
+def _wait_for(condition: Callable[[], bool], timeout_s: float) -> bool:
+    """Poll ``condition`` until it holds (True) or ``timeout_s`` of wall time pass (False)."""
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.005)
+    return True
+
+
+def _same_pose(a: np.ndarray, b: np.ndarray, tol_m: float = 1e-3, tol_rad: float = 1e-3) -> bool:
+    return bool(np.hypot(a[0] - b[0], a[1] - b[1]) < tol_m and abs(wrap_angle(a[2] - b[2])) < tol_rad)
 
 
 def _stop_at_exit(robot_ref: "weakref.ref[RosRobot]") -> None:
@@ -80,6 +107,10 @@ class RosRobot(Robot):
     start: pose [x, y, theta] the robot stands at in the lab's frame, or None to report raw /odom.
         With a start, odometry is  pose_W = start (+) (odom_0^-1 (+) odom),  odom_0 the
         first /odom after connecting, and IMU yaw is offset the same way.
+    world: the map of the room (a :class:`turtlelab.World`), or None
+    use_sim_time: None follows /clock when the robot advertises it (a simulator), True requires
+        it, False keeps wall time whatever is offered
+    clock_timeout_s: stop the robot when /clock (followed) is silent this long [s, wall time]
     """
 
     def __init__(
@@ -94,11 +125,16 @@ class RosRobot(Robot):
         republish_period_s: float = 0.1,
         odom_timeout_s: float = 0.5,
         scan_timeout_s: float = 1.0,
-        clock: Callable[[], float] = time.monotonic,
+        world=None,
+        use_sim_time: bool | None = None,
+        clock_timeout_s: float = 0.5,
     ):
         super().__init__(limits)
         self._link = link
-        self._clock = clock
+        self._time: WallClock | SimClock = WallClock()
+        self._clock = self._time.now_s
+        self._clock_timeout_s = clock_timeout_s
+        self.world = world
         self._deadman_s = deadman_s
         self._republish_period_s = republish_period_s
         self._timeouts_s = {"odom": odom_timeout_s, "scan": scan_timeout_s, "imu": max(odom_timeout_s, scan_timeout_s)}
@@ -112,13 +148,18 @@ class RosRobot(Robot):
         self._sleeping = False
         self._ready = False
         self._stop_keeper = threading.Event()
+        self._truth: np.ndarray | None = None  # the simulator's ground truth, when followed
+        self._follow_truth = False
 
-        self._t0 = clock()
+        self._t0 = self._clock()
         link.on_connection = self._on_connection
         link.open(connect_timeout_s)
         try:
             self.profile = profile if profile is not None else profile_from_types(link.topic_type(TOPICS["cmd_vel"], connect_timeout_s))
+            self._follow_clock(use_sim_time, connect_timeout_s)
+            self._t0 = self._clock()
             self._subscribe()
+            self._follow_simulator(connect_timeout_s)
             link.advertise(TOPICS["cmd_vel"], self.profile.cmd_vel_type)
             self._wait_for_sensors(connect_timeout_s)
         except BaseException:
@@ -139,6 +180,17 @@ class RosRobot(Robot):
 
     def time(self) -> float:
         return self._clock() - self._t0
+
+    @property
+    def follows_sim_time(self) -> bool:
+        """True when time is the robot's /clock (a simulator), False for wall time (a real robot)."""
+        return self._time.follows_sim_time
+
+    def true_pose(self) -> np.ndarray | None:
+        """Simulator only: the ground-truth pose [x, y, theta] from /sim/ground_truth; None on a real robot."""
+        if not self._follow_truth or self._truth is None:
+            return None
+        return self._truth.copy()
 
     def odometry(self) -> Odometry:
         odom = self._reading("odom")
@@ -171,11 +223,14 @@ class RosRobot(Robot):
         self._publish(v_mps, w_radps)
 
     def _advance(self, dt_s: float) -> None:
-        """Pace wall time; the active command is held (kept alive) while we sleep."""
+        """Let ``dt_s`` of the robot's time pass; the active command is held (kept alive) while we sleep."""
         with self._lock:
             self._sleeping = True
         try:
-            time.sleep(dt_s)
+            self._time.sleep(dt_s, timeout_s=self._clock_timeout_s)
+        except TimeoutError as error:
+            self._halt(str(error))
+            raise SensorTimeoutError(f"sleep({dt_s:g}) on {self._link.url}: {error}") from None
         finally:
             with self._lock:
                 self._sleeping = False
@@ -201,6 +256,75 @@ class RosRobot(Robot):
         latest = self._latest.get(key)
         return math.inf if latest is None else self._clock() - latest[0]
 
+    # ----- the clock and the simulator ------------------------------------------------------------
+    def _offered(self, topic: str, timeout_s: float) -> bool:
+        return bool(self._link.topic_type(topic, timeout_s))
+
+    def _follow_clock(self, use_sim_time: bool | None, timeout_s: float) -> None:
+        """Sim time when /clock is offered (use_sim_time None) or required (True); wall time otherwise."""
+        if use_sim_time is False:
+            return
+        if not self._offered(CLOCK_TOPIC, timeout_s):
+            if use_sim_time:
+                raise RobotConnectionError(f"use_sim_time=True, but {self._link.url} publishes no {CLOCK_TOPIC} (a real robot never does)")
+            return
+        clock = SimClock()
+
+        def on_clock(msg: dict) -> None:
+            try:
+                clock.on_message(msg)
+            except (MessageError, TypeError, ValueError) as error:
+                LOGGER.debug("dropped a malformed %s message: %s", CLOCK_TOPIC, error)
+
+        self._link.subscribe(CLOCK_TOPIC, self.profile.type_name("rosgraph_msgs/Clock"), on_clock)
+        deadline = time.monotonic() + timeout_s
+        while not clock.started and time.monotonic() < deadline:
+            time.sleep(0.005)
+        if not clock.started:
+            raise RobotConnectionError(f"{self._link.url} advertises {CLOCK_TOPIC}, but no valid message arrived within {timeout_s:g} s")
+        self._time = clock
+        self._clock = clock.now_s
+
+    def _follow_simulator(self, timeout_s: float) -> None:
+        """With a map (``world``) and a simulator offering its ground truth: follow it, its events, and take the start."""
+        if self.world is None or not self._offered(SIM_TOPICS["truth"], timeout_s):
+            return
+        self._follow_truth = True
+
+        def on_truth(msg: dict) -> None:
+            try:
+                self._truth = odometry_from_message(msg, 0.0).pose
+            except (MessageError, TurtlelabError, TypeError, ValueError) as error:
+                LOGGER.debug("dropped a malformed %s message: %s", SIM_TOPICS["truth"], error)
+
+        def on_event(msg: dict) -> None:
+            try:
+                record = json.loads(msg["data"])
+                detail = {k: v for k, v in record.items() if k not in ("kind", "stamp_s")}
+                self._record_event(str(record["kind"]), **detail)
+            except (KeyError, TypeError, ValueError) as error:
+                LOGGER.debug("dropped a malformed %s message: %s", SIM_TOPICS["events"], error)
+
+        self._link.subscribe(SIM_TOPICS["truth"], self.profile.odom_type, on_truth)
+        self._link.subscribe(SIM_TOPICS["events"], self.profile.type_name("std_msgs/String"), on_event)
+        if self._start is None or not self._offered(SIM_TOPICS["place"], timeout_s):
+            if not _wait_for(lambda: self._truth is not None, timeout_s):
+                raise RobotConnectionError(f"{self._link.url} advertises {SIM_TOPICS['truth']}, but no valid message arrived within {timeout_s:g} s")
+            return
+        # the simulated robot is carried to the lab's start, as a student carries the real one to its mark
+        x, y, theta = self._start
+        self._link.advertise(SIM_TOPICS["place"], self.profile.type_name("geometry_msgs/Pose"))
+        place = {"position": {"x": float(x), "y": float(y), "z": 0.0}, "orientation": yaw_quaternion(float(theta))}
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            self._link.publish(SIM_TOPICS["place"], place, self._link.generation)
+            if _wait_for(lambda: self._truth is not None and _same_pose(self._truth, self._start), min(0.2, timeout_s)):
+                break
+        else:
+            raise RobotConnectionError(f"the simulator at {self._link.url} did not take the start {self._start.tolist()} within {timeout_s:g} s")
+        self._latest.pop("odom", None)  # anchor odometry on an /odom sent after the robot stood there
+        self._latest.pop("imu", None)
+
     # ----- sensors (roslibpy's loop thread) --------------------------------------------------------
     def _subscribe(self) -> None:
         converters = {
@@ -225,8 +349,8 @@ class RosRobot(Robot):
         return on_message
 
     def _wait_for_sensors(self, timeout_s: float) -> None:
-        deadline = self._clock() + timeout_s
-        while self._clock() < deadline and len(self._latest) < 3:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline and len(self._latest) < 3:
             time.sleep(0.01)
         missing = [TOPICS[k] for k in ("odom", "scan", "imu") if k not in self._latest]
         if missing:
@@ -256,6 +380,9 @@ class RosRobot(Robot):
         """Why the robot must not move now, or None."""
         if not self._link.connected:
             return f"the connection to {self._link.url} is lost"
+        silent_s = self._time.silent_s()
+        if silent_s > self._clock_timeout_s:
+            return f"no {CLOCK_TOPIC} for {silent_s:.2f} s of wall time (limit {self._clock_timeout_s:g} s): the simulator is paused or gone"
         for key in ("odom", "scan"):
             age = self.sensor_age_s(key)
             if age > self._timeouts_s[key]:
@@ -273,7 +400,10 @@ class RosRobot(Robot):
 
     def _keep(self) -> None:
         """The keeper thread: re-publish the active command at ~10 Hz, or stop it."""
-        while not self._stop_keeper.wait(self._republish_period_s):
+        while True:
+            self._time.wait(self._stop_keeper, self._republish_period_s)  # in the robot's time
+            if self._stop_keeper.is_set():
+                return
             try:
                 self._tick()
             except Exception:  # the keeper must outlive any one bad tick

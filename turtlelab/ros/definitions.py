@@ -43,6 +43,7 @@ MESSAGES: dict[str, tuple[tuple[str, str], ...]] = {
     "std_msgs/Bool": (("data", "bool"),),
     "std_msgs/Float64": (("data", "float64"),),
     "std_msgs/Empty": (),
+    "rosgraph_msgs/Clock": (("clock", "time"),),
     "geometry_msgs/Vector3": (("x", "float64"), ("y", "float64"), ("z", "float64")),
     "geometry_msgs/Point": (("x", "float64"), ("y", "float64"), ("z", "float64")),
     "geometry_msgs/Quaternion": (("x", "float64"), ("y", "float64"), ("z", "float64"), ("w", "float64")),

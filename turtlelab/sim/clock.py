@@ -2,8 +2,11 @@
 
 :func:`run_in_real_time` advances simulated time in steps of ``tick_s`` so that it keeps up
 with the wall clock (times ``real_time_factor``). A server that fell more than
-``MAX_CATCH_UP_S`` behind (a starved CPU) does not replay every step: time jumps in one
-long step, and the topics' schedules (:class:`Rates`) skip to the next period after it.
+``MAX_CATCH_UP_S`` behind (a starved CPU) does not replay every step. Without /clock, time
+jumps in one long step, so stamps keep with the wall clock its clients measure in, and the
+topics' schedules (:class:`Rates`) skip to the next period after it. With /clock
+(``jump=False``), simulated time never jumps, as in Gazebo: the simulation runs slower than
+asked for a while, and the clients, who follow /clock, see a robot that never went blind.
 """
 
 from __future__ import annotations
@@ -12,9 +15,10 @@ import asyncio
 import math
 from collections.abc import Callable
 
-__all__ = ["Rates", "run_in_real_time", "MAX_CATCH_UP_S"]
+__all__ = ["Rates", "run_in_real_time", "MAX_CATCH_UP_S", "CLOCK_HZ"]
 
 MAX_CATCH_UP_S = 0.5  # if the loop fell further behind than this, time jumps instead of replaying
+CLOCK_HZ = 100.0  # /clock per simulated second: a client's sleep ends within 10 ms of simulated time
 
 
 class Rates:
@@ -46,12 +50,14 @@ async def run_in_real_time(
     tick_s: float,
     real_time_factor: float = 1.0,
     on_jump: Callable[[float], None] = lambda behind_s: None,
+    jump: bool = True,
 ) -> None:
     """Call ``step(dt_s)`` for ever, keeping simulated time with the wall clock; cancel the task to stop.
 
     After tick k the wall clock should read ``start + k tick / real_time_factor``; the loop
     sleeps until then; while it catches up, it lets the loop's other tasks (the clients)
-    run between steps. ``on_jump(behind_s)`` is told when time jumps.
+    run between steps. ``on_jump(behind_s)`` is told when time jumps, or, with ``jump=False``,
+    when the clock slips (falls behind for good, the simulation running slower than asked).
     """
     loop = asyncio.get_running_loop()
     wall_start_s, ticks_done = loop.time(), 0
@@ -60,8 +66,12 @@ async def run_in_real_time(
         behind_s = (due - ticks_done) * tick_s
         if behind_s > MAX_CATCH_UP_S:
             on_jump(behind_s)
-            step(behind_s - tick_s)
-            ticks_done = due - 1
+            if jump:
+                step(behind_s - tick_s)
+                ticks_done = due - 1
+            else:  # slip: the wall clock's schedule starts again from here
+                wall_start_s += (due - ticks_done - 1) * tick_s / real_time_factor
+                due = ticks_done + 1
         while ticks_done < due:
             step(tick_s)
             ticks_done += 1

@@ -14,9 +14,11 @@ topic               type                             what
 /battery_state      sensor_msgs/BatteryState         a slow discharge (a stand-in)
 /sim/ground_truth   nav_msgs/Odometry                simulator only: the true pose, frame world
 /sim/events         std_msgs/String                  simulator only: JSON of collisions
+/clock              rosgraph_msgs/Clock              simulated time, 100 Hz (as Gazebo's, for use_sim_time)
 ==================  ===============================  =================================
 
-plus the service ``/sim/reset`` (std_srvs/Empty, simulator only). The odom frame starts at
+plus, simulator only, the service ``/sim/reset`` (std_srvs/Empty) and the topic ``/sim/place``
+(geometry_msgs/Pose: put the robot there, stopped, as a student carries it to its start mark). The odom frame starts at
 the world's start pose, as the simulator backend's odometry does. Stamps are ROS time:
 ``epoch_s`` (the wall clock when serving began) plus the simulated time since.
 
@@ -37,9 +39,9 @@ from ..errors import MessageError
 from ..kinematics import unicycle_to_wheels
 from ..readings import Odometry
 from ..ros.definitions import default_message, float32
-from ..ros.messages import GRAVITY_MPS2, cmd_vel_from_message, header_message, imu_message, odometry_message, scan_message
+from ..ros.messages import GRAVITY_MPS2, cmd_vel_from_message, header_message, imu_message, odometry_message, scan_message, stamp_message
 from ..ros.profiles import Profile
-from .clock import Rates, next_multiple
+from .clock import CLOCK_HZ, Rates, next_multiple
 from .firmware import Firmware
 from .robot import SimRobot
 
@@ -54,22 +56,26 @@ PUBLISHED_TOPICS = {
     "/battery_state": "sensor_msgs/BatteryState",
     "/sim/ground_truth": "nav_msgs/Odometry",
     "/sim/events": "std_msgs/String",
+    "/clock": "rosgraph_msgs/Clock",
 }
 _BATTERY_FULL_V, _BATTERY_EMPTY_V, _BATTERY_DRAIN_VPS = 12.4, 11.0, 1.0e-4  # the simulator's stand-in
 _BATTERY_DESIGN_CAPACITY_AH = 1.8  # the Burger's 11.1 V 1800 mAh LiPo
+_MAX_PENDING_S = 0.05  # the robot moves at least this often [s of simulated time], messages due or not
 
 
 class TurtleBotNode:
     """A SimRobot behind the TurtleBot3's topics, with ``profile``'s firmware, rates and quirks.
 
-    ``invalid_range_m``: what an invalid beam reads (0.0 LDS-01, nan LDS-02, inf Gazebo).
+    ``invalid_range_m``: what an invalid beam reads (0.0 LDS-01, nan LDS-02, inf Gazebo);
+    ``publish_clock``: publish simulated time on /clock (a simulator does; False imitates a real robot).
     """
 
-    def __init__(self, profile: Profile, robot_options: dict[str, Any], invalid_range_m: float = 0.0):
+    def __init__(self, profile: Profile, robot_options: dict[str, Any], invalid_range_m: float = 0.0, publish_clock: bool = True):
         self.profile = profile
         self.firmware = Firmware(profile)
         self.robot = SimRobot(**robot_options, limits=self.firmware.limits)
         self.invalid_range_m = invalid_range_m
+        self.publish_clock = publish_clock
         self.lock = threading.RLock()
         self.epoch_s = 0.0  # ROS time of simulated time 0 [s]
         self.sim_s = 0.0  # simulated time since serving began; never resets
@@ -79,12 +85,16 @@ class TurtleBotNode:
         self._last_command_s = 0.0
         self._wheel_angles_rad = np.zeros(2)
         self._v_prev_mps = 0.0
+        self._accel_x_mps2 = 0.0
+        self._pending_s = 0.0  # simulated time the robot has not moved through yet (see step)
+        self._new_events: list[dict[str, Any]] = []  # events not yet published
         self._next_scan_s = self.robot.lidar.period_s
 
     # ----- commands and resets -----
     def on_cmd_vel(self, message: dict) -> None:
         """A /cmd_vel from a client, through the firmware; a non-finite one stops the robot and raises MessageError."""
         with self.lock:
+            self.catch_up()  # the old command drove until now
             try:
                 v, w = self.firmware.execute(*cmd_vel_from_message(message, self.profile))
             except MessageError as error:
@@ -96,6 +106,8 @@ class TurtleBotNode:
     def reset(self, start=None, *, seed: int | None = None) -> None:
         """The robot back to ``start`` (default: its first start), stopped; time continues."""
         with self.lock:
+            self.catch_up()
+            self._new_events.clear()
             self.robot.reset(start, seed=seed)
             self._robot_t0_s = self.sim_s
             self._wheel_angles_rad = np.zeros(2)
@@ -111,51 +123,91 @@ class TurtleBotNode:
 
     # ----- one clock step -----
     def step(self, dt_s: float, has_subscribers) -> list[tuple[str, dict]]:
-        """Advance ``dt_s`` of simulated time; the (topic, message) pairs due now that someone listens to."""
+        """Advance ``dt_s`` of simulated time; the (topic, message) pairs due now that someone listens to.
+
+        The robot itself moves only when something needs its state (a message is due, a command
+        arrives, ``_MAX_PENDING_S`` passed): between those moments it drives its command
+        unchanged, so one longer step of the simulator is the same motion, and much cheaper
+        when the clock runs many times faster than real time.
+        """
         p, robot = self.profile, self.robot
         outgoing: list[tuple[str, dict]] = []
         with self.lock:
+            self.sim_s += dt_s
+            self._pending_s += dt_s
+
+            def due(topic: str, rate_hz: float) -> bool:
+                return self._rates.due(topic, rate_hz, self.sim_s) and has_subscribers(topic)
+
+            scan_due = robot.time() + self._pending_s + 1e-9 >= self._next_scan_s
+            due_topics = {topic for topic, rate_hz in self._message_rates().items() if due(topic, rate_hz)}
+            if due_topics or scan_due or self._pending_s >= _MAX_PENDING_S:
+                outgoing.extend(self._publish_state(due_topics, has_subscribers))
+            # /clock last: when a client hears that time t has come, the messages of time t are already there
+            if self.publish_clock and due("/clock", CLOCK_HZ):
+                outgoing.append(("/clock", {"clock": stamp_message(self.ros_time_s(), p)}))
+        return outgoing
+
+    def _message_rates(self) -> dict[str, float]:
+        p = self.profile
+        return {
+            "/odom": p.odom_hz,
+            "/sim/ground_truth": p.odom_hz,
+            "/imu": p.imu_hz,
+            "/joint_states": p.joint_states_hz,
+            "/battery_state": p.battery_hz,
+        }
+
+    def catch_up(self) -> None:
+        """Move the robot through the simulated time that passed since it last moved (under the lock)."""
+        with self.lock:
+            dt_s, self._pending_s = self._pending_s, 0.0
+            if dt_s <= 0.0:
+                return
+            robot = self.robot
             # the ROS 1 firmware's cmd_vel timeout: the robot stops cmd_timeout_s after the last command,
             # also in the middle of a long step (the catch-up jump of a server that fell behind)
-            moving_s = dt_s if robot.last_command == (0.0, 0.0) else self.firmware.moving_s(dt_s, self.sim_s, self._last_command_s)
+            then_s = self.sim_s - dt_s
+            moving_s = dt_s if robot.last_command == (0.0, 0.0) else self.firmware.moving_s(dt_s, then_s, self._last_command_s)
             if moving_s > 0.0:
                 self._advance_robot(moving_s)
             if moving_s < dt_s:
                 robot.stop()
                 self._advance_robot(dt_s - moving_s)
-            self.sim_s += dt_s
             odom = robot.odometry()
-            wheel_mps = np.array(unicycle_to_wheels(odom.v_mps, odom.w_radps, robot.spec.half_track_m))
-            accel_x_mps2 = (odom.v_mps - self._v_prev_mps) / dt_s
+            self._accel_x_mps2 = (odom.v_mps - self._v_prev_mps) / dt_s
             self._v_prev_mps = odom.v_mps
             for event in robot.pop_events():
                 record = {"stamp_s": event.stamp_s, "kind": event.kind, **event.detail}
                 self.events.append(record)
-                outgoing.append(("/sim/events", {"data": json.dumps(record)}))
+                self._new_events.append(record)
 
-            if robot.time() + 1e-9 >= self._next_scan_s:
-                # one scan per revolution, the next one after now, also after time jumped
-                self._next_scan_s = next_multiple(robot.time(), robot.lidar.period_s)
-                if has_subscribers("/scan"):
-                    outgoing.append(("/scan", self._scan_message(robot.scan())))
-
-            def due(topic: str, rate_hz: float) -> bool:
-                return self._rates.due(topic, rate_hz, self.sim_s) and has_subscribers(topic)
-
-            if due("/odom", p.odom_hz):
-                outgoing.append(("/odom", odometry_message(odom, p, self._ros_stamp_s(odom.stamp_s))))
-            if due("/sim/ground_truth", p.odom_hz):
-                truth = Odometry(odom.stamp_s, robot.true_pose(), odom.v_mps, odom.w_radps)
-                outgoing.append(("/sim/ground_truth", odometry_message(truth, p, self._ros_stamp_s(odom.stamp_s), "world")))
-            if due("/imu", p.imu_hz):
-                imu = robot.imu()
-                # specific force in the body frame: a_x = dv/dt, a_y = v w (centripetal), a_z = g
-                accel = (accel_x_mps2, odom.v_mps * imu.yaw_rate_radps, GRAVITY_MPS2)
-                outgoing.append(("/imu", imu_message(imu, p, self._ros_stamp_s(imu.stamp_s), accel)))
-            if due("/joint_states", p.joint_states_hz):
-                outgoing.append(("/joint_states", self._joint_states_message(odom.stamp_s, wheel_mps)))
-            if due("/battery_state", p.battery_hz):
-                outgoing.append(("/battery_state", self._battery_message(odom.stamp_s)))
+    def _publish_state(self, due_topics: set[str], has_subscribers) -> list[tuple[str, dict]]:
+        p, robot = self.profile, self.robot
+        self.catch_up()
+        outgoing = [("/sim/events", {"data": json.dumps(record)}) for record in self._new_events]
+        self._new_events.clear()
+        odom = robot.odometry()
+        wheel_mps = np.array(unicycle_to_wheels(odom.v_mps, odom.w_radps, robot.spec.half_track_m))
+        if robot.time() + 1e-9 >= self._next_scan_s:
+            # one scan per revolution, the next one after now, also after time jumped
+            self._next_scan_s = next_multiple(robot.time(), robot.lidar.period_s)
+            if has_subscribers("/scan"):
+                outgoing.append(("/scan", self._scan_message(robot.scan())))
+        if "/odom" in due_topics:
+            outgoing.append(("/odom", odometry_message(odom, p, self._ros_stamp_s(odom.stamp_s))))
+        if "/sim/ground_truth" in due_topics:
+            truth = Odometry(odom.stamp_s, robot.true_pose(), odom.v_mps, odom.w_radps)
+            outgoing.append(("/sim/ground_truth", odometry_message(truth, p, self._ros_stamp_s(odom.stamp_s), "world")))
+        if "/imu" in due_topics:
+            imu = robot.imu()
+            # specific force in the body frame: a_x = dv/dt, a_y = v w (centripetal), a_z = g
+            accel = (self._accel_x_mps2, odom.v_mps * imu.yaw_rate_radps, GRAVITY_MPS2)
+            outgoing.append(("/imu", imu_message(imu, p, self._ros_stamp_s(imu.stamp_s), accel)))
+        if "/joint_states" in due_topics:
+            outgoing.append(("/joint_states", self._joint_states_message(odom.stamp_s, wheel_mps)))
+        if "/battery_state" in due_topics:
+            outgoing.append(("/battery_state", self._battery_message(odom.stamp_s)))
         return outgoing
 
     def _advance_robot(self, dt_s: float) -> None:

@@ -14,12 +14,14 @@ The parts, one job each:
 * :mod:`turtlelab.sim.node` - the robot's topics and what it publishes each step
   (see its table), with the firmware of :mod:`turtlelab.sim.firmware`;
 * :mod:`turtlelab.sim.clock` - simulated time paced by the wall clock (``real_time_factor``
-  scales it), each topic on its rate;
+  scales it), each topic on its rate, and published on ``/clock`` (a client following it,
+  as ROS nodes do with ``use_sim_time``, keeps its timeouts in simulated time);
 * :mod:`turtlelab.sim.rosbridge` - the protocol, one session per client;
 * :mod:`turtlelab.ros` - the wire format (profiles, message definitions and builders).
 
 Services: ``/rosapi/topics``, ``/rosapi/topic_type``, ``/rosapi/services``,
-``/rosapi/service_type`` and, simulator only, ``/sim/reset`` (std_srvs/Empty).
+``/rosapi/service_type`` and, simulator only, ``/sim/reset`` (std_srvs/Empty); the simulator's
+topic ``/sim/place`` (geometry_msgs/Pose) puts the robot at a pose, stopped.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError, MissingExtraError
+from ..ros.messages import yaw_from_quaternion
 from ..ros.profiles import Profile, profile_named
 from .clock import run_in_real_time
 from .node import PUBLISHED_TOPICS, TurtleBotNode
@@ -55,7 +58,11 @@ class VirtualTurtleBot:
     profile: "noetic", "humble" or "jazzy" (topic types, rates, firmware quirks)
     host, port: where to listen; port=0 picks a free port (see ``.port`` after ``start()``)
     invalid_range_m: what an invalid beam reads: 0.0 (LDS-01, the default), nan (LDS-02) or inf (Gazebo)
-    real_time_factor: simulated seconds per wall second (1.0: real time)
+    real_time_factor: simulated seconds per wall second (1.0: real time; 10: ten times faster)
+    publish_clock: publish simulated time on /clock (rosgraph_msgs/Clock), as Gazebo does, so that clients
+        following it (ROS's use_sim_time) keep their timeouts in the robot's time; simulated time then never
+        jumps. None (default): only when real_time_factor is not 1, since at real time wall time and
+        simulated time agree, and a robot without /clock is what a real TurtleBot3 is.
     """
 
     def __init__(
@@ -70,6 +77,7 @@ class VirtualTurtleBot:
         port: int = DEFAULT_PORT,
         invalid_range_m: float = 0.0,
         real_time_factor: float = 1.0,
+        publish_clock: bool | None = None,
     ):
         self.profile = profile_named(profile)
         if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
@@ -85,7 +93,11 @@ class VirtualTurtleBot:
         self.invalid_range_m = invalid
         self.real_time_factor = float(real_time_factor)
 
-        self._node = TurtleBotNode(self.profile, dict(world=world, start=start, seed=seed, noise=noise), invalid)
+        if publish_clock is None:
+            publish_clock = self.real_time_factor != 1.0
+        if not isinstance(publish_clock, bool):
+            raise ConfigError(f"publish_clock must be None (when real_time_factor is not 1), True or False, got {publish_clock!r}")
+        self._node = TurtleBotNode(self.profile, dict(world=world, start=start, seed=seed, noise=noise), invalid, publish_clock)
         self._lock = self._node.lock  # every clock step holds it
         self.logger = logging.getLogger(f"{__name__}.{next(_SERVER_IDS)}")
         self._graph: Graph | None = None
@@ -95,6 +107,7 @@ class VirtualTurtleBot:
         self._ready = threading.Event()
         self._error: BaseException | None = None
         self._port: int | None = None
+        self._slipped = False
 
     # ----- simulator-side API, safe from any thread -----------------------------------------------------
     @property
@@ -119,6 +132,7 @@ class VirtualTurtleBot:
     def true_pose(self) -> np.ndarray:
         """Simulator only: the ground-truth pose [x, y, theta] in the world."""
         with self._lock:
+            self._node.catch_up()
             return self._node.robot.true_pose()
 
     def command(self) -> tuple[float, float]:
@@ -129,11 +143,13 @@ class VirtualTurtleBot:
     def sim_time(self) -> float:
         """Simulated seconds since the last reset."""
         with self._lock:
+            self._node.catch_up()
             return self._node.robot.time()
 
     def events(self) -> list[dict[str, Any]]:
         """Simulator only: every event (collisions) since the start, oldest first."""
         with self._lock:
+            self._node.catch_up()
             return list(self._node.events)
 
     @property
@@ -148,6 +164,7 @@ class VirtualTurtleBot:
     def place(self, pose) -> None:
         """Simulator only: put the robot at ``pose`` [x, y, theta], stopped."""
         with self._lock:
+            self._node.catch_up()
             self._node.robot.place(pose)
 
     # ----- running -------------------------------------------------------------------------------------------
@@ -235,7 +252,9 @@ class VirtualTurtleBot:
         async with serve(self._handle_client, self.host, self._requested_port, max_size=16 * 2**20, close_timeout=_CLOSE_GRACE_S) as server:
             self._port = server.sockets[0].getsockname()[1]
             self._node.epoch_s = time.time() - self._node.sim_s
-            clock = asyncio.create_task(run_in_real_time(self._step, self.profile.tick_s, self.real_time_factor, self._on_jump))
+            clock = asyncio.create_task(
+                run_in_real_time(self._step, self.profile.tick_s, self.real_time_factor, self._on_jump, jump=not self._node.publish_clock)
+            )
             self._ready.set()
             self.logger.info("virtual TurtleBot3 (%s, world %s) serving on %s", self.profile.name, self.world.name, self.url)
             try:
@@ -320,9 +339,15 @@ class VirtualTurtleBot:
         graph = Graph(self.profile, self._node.ros_time_s, loop.call_later, self.logger)
         graph.add_topic("/cmd_vel", self.profile.cmd_vel_canonical, on_message=self._on_cmd_vel)
         for name, type_name in PUBLISHED_TOPICS.items():
-            graph.add_topic(name, type_name)
+            if name != "/clock" or self._node.publish_clock:
+                graph.add_topic(name, type_name)
         graph.add_service("/sim/reset", "std_srvs/Empty", self._on_reset)
+        graph.add_topic("/sim/place", "geometry_msgs/Pose", on_message=self._on_place)
         return graph
+
+    def _on_place(self, message: dict) -> None:
+        position, q = message["position"], message["orientation"]
+        self.place((position["x"], position["y"], yaw_from_quaternion(q["x"], q["y"], q["z"], q["w"])))
 
     def _on_cmd_vel(self, message: dict) -> None:
         self._node.on_cmd_vel(message)
@@ -332,7 +357,11 @@ class VirtualTurtleBot:
         return {}
 
     def _on_jump(self, behind_s: float) -> None:
-        self.logger.warning("the server fell %.2f s behind real time; simulated time jumps", behind_s)
+        if not self._node.publish_clock:
+            self.logger.warning("the server fell %.2f s behind real time; simulated time jumps", behind_s)
+        elif not self._slipped:
+            self._slipped = True  # said once: at a high real_time_factor on a busy machine it is the rule
+            self.logger.info("the server cannot keep %g times real time; simulated time (on /clock) runs slower", self.real_time_factor)
 
     def _step(self, dt_s: float) -> None:
         graph = self._graph
