@@ -25,9 +25,9 @@ ROOT = Path(__file__).resolve().parents[2]
 ROS_LABS = {"01_frames.ipynb": "square"}
 
 
-def run_notebook_on_ros(notebook: Path, world: str, tmp_path: Path) -> subprocess.CompletedProcess:
+def run_notebook_on_ros(notebook: Path, world: str, tmp_path: Path, *, profile: str = "humble", real_time_factor: float = 1.0) -> subprocess.CompletedProcess:
     """Run ``notebook`` under nbval against a virtual robot; fails unless the kernel really connected to it."""
-    with VirtualTurtleBot(world=world, profile="humble", port=0, seed=1) as bot:
+    with VirtualTurtleBot(world=world, profile=profile, port=0, seed=1, real_time_factor=real_time_factor) as bot:
         env = dict(os.environ, TURTLELAB_BACKEND="ros", TURTLELAB_ROS_HOST="127.0.0.1", TURTLELAB_ROS_PORT=str(bot.port))
         env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
         most_clients, done = [0], threading.Event()

@@ -1,19 +1,20 @@
 """``connect_ros``: the ros backend's options, checked, with their environment variables.
 
-=================  ======================  =========  ==============================================
-option             environment variable    default    meaning
-=================  ======================  =========  ==============================================
-host               TURTLELAB_ROS_HOST      127.0.0.1  where rosbridge_server runs (the robot)
-port               TURTLELAB_ROS_PORT      9090       its WebSocket port
-profile            TURTLELAB_ROS_PROFILE   detected   noetic, humble or jazzy (None: ask rosapi)
-connect_timeout_s                          5.0        give up connecting (and waiting for sensors)
-deadman_s                                  0.5        a command expires this long after the last drive/sleep
-odom_timeout_s                             0.5        stop when /odom is silent this long
-scan_timeout_s                             1.0        stop when /scan is silent this long
-use_sim_time       TURTLELAB_ROS_SIM_TIME  auto       follow /clock: auto (when the robot publishes it), 1 or 0
-clock_timeout_s                            0.5        stop when the followed /clock is silent this long (wall time)
-limits                                     LAB        the velocity envelope
-=================  ======================  =========  ==============================================
+=================  ==========================  =========  ==============================================
+option             environment variable        default    meaning
+=================  ==========================  =========  ==============================================
+host               TURTLELAB_ROS_HOST          127.0.0.1  where rosbridge_server runs (the robot)
+port               TURTLELAB_ROS_PORT          9090       its WebSocket port
+profile            TURTLELAB_ROS_PROFILE       detected   noetic, humble or jazzy (None: ask rosapi)
+connect_timeout_s                              5.0        give up connecting (and waiting for sensors)
+deadman_s                                      0.5        a command expires this long after the last drive/sleep
+odom_timeout_s                                 0.5        stop when /odom is silent this long
+scan_timeout_s                                 1.0        stop when /scan is silent this long
+use_sim_time       TURTLELAB_ROS_SIM_TIME      auto       follow /clock: auto (when the robot publishes it), 1 or 0
+clock_timeout_s                                0.5        stop when the followed /clock is silent this long (wall time)
+ground_truth       TURTLELAB_ROS_GROUND_TRUTH  0          simulator only: true_pose() and collisions from /sim/*
+limits                                         LAB        the velocity envelope
+=================  ==========================  =========  ==============================================
 
 An argument wins over its environment variable. Simulator options are accepted so a lab
 runs unchanged with ``TURTLELAB_BACKEND=ros``: ``world`` and ``start`` say where the robot
@@ -27,6 +28,12 @@ robot's, whatever its speed; keeping wall time against a simulator running ten t
 would let the robot drive 5 s of its time on a 0.5 s deadman. A real TurtleBot3 publishes
 no ``/clock``, so nothing changes there. ``use_sim_time=False`` keeps wall time anyway;
 ``True`` refuses a robot without ``/clock``.
+
+``ground_truth`` (off by default) asks a simulator behind rosbridge for what only it knows: the
+true pose on ``/sim/ground_truth`` and collisions on ``/sim/events``, with ``world`` as the map
+they refer to; the robot is then carried to ``start`` on ``/sim/place``. A real robot offers
+none of it, and ``true_pose()`` stays None there, so a lab's guarded judgements
+(``sim_world(robot)``) are skipped.
 """
 
 from __future__ import annotations
@@ -46,12 +53,13 @@ from .link import RosbridgeLink
 from ..ros.profiles import profile_named
 from .ros_robot import RosRobot
 
-__all__ = ["connect_ros", "SimulatorOptionWarning", "BeyondSpecWarning", "HOST_ENV", "PORT_ENV", "PROFILE_ENV", "SIM_TIME_ENV"]
+__all__ = ["connect_ros", "SimulatorOptionWarning", "BeyondSpecWarning", "HOST_ENV", "PORT_ENV", "PROFILE_ENV", "SIM_TIME_ENV", "GROUND_TRUTH_ENV"]
 
 HOST_ENV = "TURTLELAB_ROS_HOST"
 PORT_ENV = "TURTLELAB_ROS_PORT"
 PROFILE_ENV = "TURTLELAB_ROS_PROFILE"
 SIM_TIME_ENV = "TURTLELAB_ROS_SIM_TIME"
+GROUND_TRUTH_ENV = "TURTLELAB_ROS_GROUND_TRUTH"
 _SIM_TIME_WORDS = {"auto": None, "1": True, "true": True, "yes": True, "0": False, "false": False, "no": False}
 
 _HOST_PATTERN = re.compile(r"^[A-Za-z0-9.\-:\[\]]+$")  # a name, IPv4 or bracketed IPv6, no scheme or path
@@ -109,14 +117,15 @@ def _profile(value):
         raise ConfigError(f"{error} (from {PROFILE_ENV})" if source != "profile" else str(error)) from None
 
 
-def _use_sim_time(value) -> bool | None:
+def _switch(name: str, value, env: str, meaning: str) -> bool | None:
+    """True, False or None (auto) from the argument, else its environment variable."""
     if value is not None:
         if not isinstance(value, bool):
-            raise ConfigError(f"use_sim_time must be None (auto: follow /clock when the robot publishes it), True or False, got {value!r}")
+            raise ConfigError(f"{name} must be None ({meaning}), True or False, got {value!r}")
         return value
-    raw = os.environ.get(SIM_TIME_ENV, "").strip().lower()
+    raw = os.environ.get(env, "").strip().lower()
     if raw and raw not in _SIM_TIME_WORDS:
-        raise ConfigError(f"{SIM_TIME_ENV} must be one of {sorted(_SIM_TIME_WORDS)}, got {raw!r}")
+        raise ConfigError(f"{env} must be one of {sorted(_SIM_TIME_WORDS)}, got {raw!r}")
     return _SIM_TIME_WORDS.get(raw)
 
 
@@ -146,6 +155,7 @@ def connect_ros(
     scan_timeout_s: float = 1.0,
     use_sim_time: bool | None = None,
     clock_timeout_s: float = 0.5,
+    ground_truth: bool | None = None,
     world=None,
     start=None,
     seed=None,
@@ -165,7 +175,8 @@ def connect_ros(
         "scan_timeout_s": positive_float("scan_timeout_s", scan_timeout_s),
         "clock_timeout_s": positive_float("clock_timeout_s", clock_timeout_s),
     }
-    sim_time = _use_sim_time(use_sim_time)
+    sim_time = _switch("use_sim_time", use_sim_time, SIM_TIME_ENV, "auto: follow /clock when the robot publishes it")
+    truth = bool(_switch("ground_truth", ground_truth, GROUND_TRUTH_ENV, "off"))
     republish_period_s = 0.1
     if timeouts["deadman_s"] <= republish_period_s:
         raise ConfigError(f"deadman_s must exceed the 0.1 s re-publish period, got {deadman_s!r}")
@@ -201,5 +212,5 @@ def connect_ros(
     transport = None if os.environ.get("ROSLIBPY_TRANSPORT") else "asyncio"
     link = RosbridgeLink(host, port, transport=transport)
     return RosRobot(
-        link, profile=chosen, limits=limits, start=start_pose, world=world, use_sim_time=sim_time, republish_period_s=republish_period_s, **timeouts
+        link, profile=chosen, limits=limits, start=start_pose, world=world, use_sim_time=sim_time, ground_truth=truth, republish_period_s=republish_period_s, **timeouts
     )

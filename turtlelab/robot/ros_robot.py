@@ -30,15 +30,16 @@ sleeps, the deadman, the keep-alive period, stale sensors - is counted in that t
 Readings are stamped with their arrival in that clock, since the robot's clock need not
 agree with the laptop's.
 
-Simulator only: a robot that also offers ``/sim/ground_truth`` reports its true pose
-(``true_pose()``) when the lab gave the map of the room (``world``), so the labs' guarded
-judgements (``sim_world(robot)``) run over ROS too; its ``/sim/events`` (collisions) become
+Simulator only, asked for with ``ground_truth=True``: a robot that offers ``/sim/ground_truth``
+reports its true pose (``true_pose()``) when the lab gave the map of the room (``world``), so
+the labs' guarded judgements (``sim_world(robot)``) run over ROS too; its ``/sim/events`` (collisions) become
 events, and a ``start`` is taken there on ``/sim/place`` as a student carries the robot to its mark.
 """
 
 from __future__ import annotations
 
 import atexit
+import collections
 import json
 import logging
 import math
@@ -58,7 +59,7 @@ from ..readings import Scan
 from ..spec import LAB_LIMITS, Limits
 from . import exit_stops
 from .link import RobotConnectionError
-from ..ros.messages import MessageError, cmd_vel_message, imu_from_message, odometry_from_message, scan_from_message, yaw_quaternion
+from ..ros.messages import MessageError, stamp_seconds, cmd_vel_message, imu_from_message, odometry_from_message, scan_from_message, yaw_quaternion
 from ..ros.profiles import Profile, profile_from_types
 
 __all__ = ["RosRobot", "SafetyStopError", "SensorTimeoutError", "TOPICS"]
@@ -89,6 +90,14 @@ def _wait_for(condition: Callable[[], bool], timeout_s: float) -> bool:
     return True
 
 
+def _header_stamp_s(msg: dict) -> float | None:
+    """The header stamp of a message [s of ROS time], or None if it has none readable."""
+    try:
+        return stamp_seconds(msg["header"]["stamp"])
+    except (KeyError, TypeError, MessageError):
+        return None
+
+
 def _same_pose(a: np.ndarray, b: np.ndarray, tol_m: float = 1e-3, tol_rad: float = 1e-3) -> bool:
     return bool(np.hypot(a[0] - b[0], a[1] - b[1]) < tol_m and abs(wrap_angle(a[2] - b[2])) < tol_rad)
 
@@ -111,6 +120,7 @@ class RosRobot(Robot):
     use_sim_time: None follows /clock when the robot advertises it (a simulator), True requires
         it, False keeps wall time whatever is offered
     clock_timeout_s: stop the robot when /clock (followed) is silent this long [s, wall time]
+    ground_truth: follow a simulator's /sim/ground_truth and /sim/events (with ``world``; see above)
     """
 
     def __init__(
@@ -128,6 +138,7 @@ class RosRobot(Robot):
         world=None,
         use_sim_time: bool | None = None,
         clock_timeout_s: float = 0.5,
+        ground_truth: bool = False,
     ):
         super().__init__(limits)
         self._link = link
@@ -149,7 +160,10 @@ class RosRobot(Robot):
         self._ready = False
         self._stop_keeper = threading.Event()
         self._truth: np.ndarray | None = None  # the simulator's ground truth, when followed
+        self._truths: collections.deque = collections.deque(maxlen=64)  # (ROS stamp [s], true pose), newest last
+        self._odometry_read_stamp: float | None = None  # ROS stamp of the /odom last returned by odometry()
         self._follow_truth = False
+        self._want_truth = ground_truth
 
         self._t0 = self._clock()
         link.on_connection = self._on_connection
@@ -187,13 +201,22 @@ class RosRobot(Robot):
         return self._time.follows_sim_time
 
     def true_pose(self) -> np.ndarray | None:
-        """Simulator only: the ground-truth pose [x, y, theta] from /sim/ground_truth; None on a real robot."""
+        """Simulator only: the ground-truth pose [x, y, theta] from /sim/ground_truth; None on a real robot.
+
+        The truth of the instant of the odometry last read (the simulator stamps both alike), as
+        on the simulator backend, where nothing moves between the two calls; else the latest.
+        """
         if not self._follow_truth or self._truth is None:
             return None
+        for stamp_s, pose in reversed(self._truths):
+            if self._odometry_read_stamp is not None and abs(stamp_s - self._odometry_read_stamp) < 1e-6:
+                return pose.copy()
         return self._truth.copy()
 
     def odometry(self) -> Odometry:
         odom = self._reading("odom")
+        entry = self._latest["odom"]
+        self._odometry_read_stamp = entry[2] if entry[1] is odom else None
         if self._start is None:
             return odom
         pose_W_odom, _ = self._anchor
@@ -287,13 +310,15 @@ class RosRobot(Robot):
 
     def _follow_simulator(self, timeout_s: float) -> None:
         """With a map (``world``) and a simulator offering its ground truth: follow it, its events, and take the start."""
-        if self.world is None or not self._offered(SIM_TOPICS["truth"], timeout_s):
+        if not self._want_truth or self.world is None or not self._offered(SIM_TOPICS["truth"], timeout_s):
             return
         self._follow_truth = True
 
         def on_truth(msg: dict) -> None:
             try:
-                self._truth = odometry_from_message(msg, 0.0).pose
+                pose = odometry_from_message(msg, 0.0).pose
+                self._truths.append((_header_stamp_s(msg), pose))
+                self._truth = pose
             except (MessageError, TurtlelabError, TypeError, ValueError) as error:
                 LOGGER.debug("dropped a malformed %s message: %s", SIM_TOPICS["truth"], error)
 
@@ -344,7 +369,7 @@ class RosRobot(Robot):
                 self._bad_messages[key] += 1
                 LOGGER.debug("dropped a malformed %s message: %s", TOPICS[key], error)
                 return
-            self._latest[key] = (arrival, reading)
+            self._latest[key] = (arrival, reading, _header_stamp_s(msg))
 
         return on_message
 
