@@ -2,7 +2,9 @@
 
 The fake robot integrates the last /cmd_vel it received (ROS 2 semantics: it keeps it) and
 publishes /odom at 50 Hz, /imu at 50 Hz and /scan at 10 Hz on a thread; each topic can be
-silenced. The link records every /cmd_vel that went out, with its time.
+silenced. The link records every /cmd_vel that went out, with its time. With ``clock_rate``
+it is a simulator too: it publishes /clock every 5 ms of wall time, ``clock_rate`` times as
+fast as the wall clock, until ``freeze_clock()``.
 """
 
 from __future__ import annotations
@@ -15,8 +17,10 @@ import time
 class FakeLink:
     url = "ws://fake-robot:9090"
 
-    def __init__(self, cmd_vel_type="geometry_msgs/msg/Twist", sensors=("odom", "scan", "imu")):
+    def __init__(self, cmd_vel_type="geometry_msgs/msg/Twist", sensors=("odom", "scan", "imu"), clock_rate=None):
         self.cmd_vel_type = cmd_vel_type
+        self.clock_rate = clock_rate
+        self.clock_frozen = threading.Event()
         self.on_connection = lambda connected: None
         self.connected = False
         self.generation = 0
@@ -39,8 +43,12 @@ class FakeLink:
         self.on_connection(True)
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
+        if self.clock_rate is not None:
+            threading.Thread(target=self._run_clock, daemon=True).start()
 
     def topic_type(self, topic, timeout_s):
+        if topic == "/clock" and self.clock_rate is not None:
+            return "rosgraph_msgs/msg/Clock"
         return self.cmd_vel_type if topic == "/cmd_vel" else ""
 
     def subscribe(self, topic, type_name, callback, queue_length=1):
@@ -83,7 +91,18 @@ class FakeLink:
         with self._lock:
             return self.sent[-1][1:] if self.sent else None
 
+    def freeze_clock(self):
+        self.clock_frozen.set()
+
     # ----- the fake Burger -----------------------------------------------------------------------
+    def _run_clock(self):
+        t0 = time.monotonic()
+        while not self._stop.wait(0.005) and not self.clock_frozen.is_set():
+            sim_s = 100.0 + self.clock_rate * (time.monotonic() - t0)
+            if "/clock" in self.subscriptions and self.connected:
+                sec = int(sim_s)
+                self.subscriptions["/clock"][1]({"clock": {"sec": sec, "nanosec": int((sim_s - sec) * 1e9)}})
+
     def _run(self):
         dt, k = 0.02, 0
         while not self._stop.wait(dt):

@@ -1,0 +1,172 @@
+"""The ros backend on a simulator's /clock (ROS's use_sim_time): the safety layer in the robot's time.
+
+Two kinds of simulator: the fake link (its /clock exactly ``RATE`` times the wall clock, and
+frozen at will), and the virtual TurtleBot3 over the network, ten times faster than real
+time. Against each, the same safety layer must stop the robot after the same number of the
+robot's seconds, and a robot without /clock (a real one) keeps wall time.
+"""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+from ros_fakes import FakeLink
+
+import turtlelab
+from turtlelab.robot import RobotConnectionError, RosRobot, SafetyStopError, SensorTimeoutError
+
+RATE = 4.0  # the fake simulator's real-time factor: its /scan (every 0.1 s of wall time) stays within 1 s of its time
+
+
+@pytest.fixture
+def make_robot():
+    robots = []
+
+    def make(link, **options):
+        options.setdefault("connect_timeout_s", 2.0)
+        robot = RosRobot(link, **options)
+        robots.append(robot)
+        return robot
+
+    yield make
+    for robot in robots:
+        robot.close()
+
+
+def wait_for_event(robot, kind, timeout_s=3.0):
+    """Wall seconds until ``robot`` records an event of ``kind``, and the event."""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout_s:
+        for event in robot.pop_events():
+            if event.kind == kind:
+                return time.monotonic() - t0, event
+        time.sleep(0.002)
+    raise AssertionError(f"no {kind!r} event within {timeout_s} s")
+
+
+def test_a_robot_without_clock_keeps_wall_time(make_robot):
+    robot = make_robot(FakeLink())
+    assert not robot.follows_sim_time
+    t0_wall, t0 = time.monotonic(), robot.time()
+    robot.sleep(0.2)
+    assert robot.time() - t0 == pytest.approx(time.monotonic() - t0_wall, abs=0.02)
+
+
+def test_time_and_sleep_follow_clock(make_robot):
+    robot = make_robot(FakeLink(clock_rate=RATE))
+    assert robot.follows_sim_time
+    t0_wall, t0 = time.monotonic(), robot.time()
+    robot.sleep(1.0)  # one second of the robot's time
+    slept_s, wall_s = robot.time() - t0, time.monotonic() - t0_wall
+    assert 1.0 <= slept_s < 1.1
+    assert wall_s == pytest.approx(slept_s / RATE, rel=0.3)  # 0.25 s, not 1 s
+
+
+def test_the_deadman_fires_after_its_seconds_of_the_robots_time(make_robot):
+    robot = make_robot(FakeLink(clock_rate=RATE))
+    robot.drive(0.1, 0.0)
+    t_robot = robot.time()
+    wall_s, event = wait_for_event(robot, "deadman")
+    assert 0.5 <= event.stamp_s - t_robot < 0.5 + 0.15  # 0.5 s of the robot's time, within a keep-alive period
+    assert 0.5 / RATE * 0.8 < wall_s < 0.5 / RATE + 0.1  # about 0.125 s of wall time, far below the wall deadman's 0.5 s
+    assert robot._link.last_sent == (0.0, 0.0)
+
+
+def test_sleeping_holds_the_command_for_its_whole_time_in_the_robots_time(make_robot):
+    link = FakeLink(clock_rate=RATE)
+    robot = make_robot(link)
+    robot.drive(0.1, 0.0)
+    robot.sleep(2.0)  # four times the deadman, of the robot's time: held all along
+    assert robot.pop_events() == []
+    t_end = time.monotonic()
+    sent = link.sent_since(t_end - 2.0 / RATE + 0.05)
+    assert sent and all(s[1:] == (0.1, 0.0) for s in sent)
+    # re-sent every 0.1 s of the robot's time: RATE times as often as in wall time
+    gaps = [b[0] - a[0] for a, b in zip(sent, sent[1:])]
+    assert max(gaps) < 0.1 / RATE + 0.03
+
+
+def test_stale_sensors_are_counted_in_the_robots_time(make_robot):
+    link = FakeLink(clock_rate=RATE)
+    robot = make_robot(link)
+    robot.drive(0.1, 0.0)
+    link.silent.add("odom")
+    wall_s, event = wait_for_event(robot, "safety_stop")
+    assert "no /odom" in event.detail["reason"]
+    assert wall_s < 0.5 / RATE + 0.15  # 0.5 s of the robot's time
+    with pytest.raises(SafetyStopError, match="no /odom"):
+        robot.drive(0.1, 0.0)
+    with pytest.raises(SensorTimeoutError):
+        robot.odometry()
+
+
+def test_a_frozen_clock_stops_the_robot_like_a_stale_sensor(make_robot):
+    link = FakeLink(clock_rate=RATE)
+    robot = make_robot(link, deadman_s=5.0)  # a deadman that the frozen time could never reach
+    robot.drive(0.1, 0.0)
+    link.freeze_clock()  # the simulator is paused or gone; its sensors still talk
+    wall_s, event = wait_for_event(robot, "safety_stop")
+    assert "no /clock" in event.detail["reason"]
+    assert 0.5 <= wall_s < 0.8  # clock_timeout_s: 0.5 s of wall time, the only time still running
+    assert link.last_sent == (0.0, 0.0)
+    with pytest.raises(SafetyStopError, match="no /clock"):
+        robot.drive(0.1, 0.0)
+    with pytest.raises(SensorTimeoutError, match="/clock has been silent"):
+        robot.sleep(0.1)
+
+
+def test_use_sim_time_can_be_refused_or_required(make_robot):
+    assert not make_robot(FakeLink(clock_rate=RATE), use_sim_time=False).follows_sim_time
+    with pytest.raises(RobotConnectionError, match="publishes no /clock"):
+        make_robot(FakeLink(), use_sim_time=True)
+
+
+# ----- end to end, against the virtual TurtleBot3 ten times faster than real time ------------------------
+pytest.importorskip("roslibpy", reason="the ros backend needs roslibpy (the ros extra)")
+pytest.importorskip("websockets", reason="the virtual TurtleBot3 needs websockets (the ros extra)")
+from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
+
+FAST = 10.0
+
+
+def deadman_on(bot, robot):
+    """(the server's simulated seconds, wall seconds) from a command to the robot stopping by itself."""
+    robot.drive(0.1, 0.0)
+    deadline = time.monotonic() + 3.0
+    while bot.command() == (0.0, 0.0) and time.monotonic() < deadline:
+        time.sleep(0.001)
+    t_sim, t_wall = bot.sim_time(), time.monotonic()
+    while bot.command() != (0.0, 0.0) and time.monotonic() < deadline:
+        time.sleep(0.001)
+    assert bot.command() == (0.0, 0.0), "the robot never stopped"
+    return bot.sim_time() - t_sim, time.monotonic() - t_wall
+
+
+@pytest.mark.parametrize("profile", ["humble", "noetic"])
+def test_the_deadman_stops_a_fast_virtual_robot_after_half_a_second_of_its_time(profile):
+    with VirtualTurtleBot(world="empty", profile=profile, port=0, seed=1, real_time_factor=FAST) as bot:
+        robot = turtlelab.connect("ros", port=bot.port)
+        try:
+            assert robot.follows_sim_time
+            robot.sleep(0.3)  # the robot's time: the loop's period too
+            sim_s, wall_s = deadman_on(bot, robot)
+            kinds = [e.kind for e in robot.pop_events()]
+        finally:
+            robot.close()
+    assert 0.45 <= sim_s < 0.9 and "deadman" in kinds  # half a second of the robot's time, however fast it ran
+    if profile == "humble":  # (noetic's 200 Hz IMU keeps a busy machine's server near real time)
+        assert wall_s < sim_s  # faster than real time: a wall-time deadman would have let it drive on
+
+
+def test_without_clock_a_fast_virtual_robot_drives_many_of_its_seconds_on_a_wall_deadman():
+    """Why the client follows /clock: on wall time, 0.5 s of deadman is 5 s of a robot ten times faster."""
+    with VirtualTurtleBot(world="empty", profile="humble", port=0, seed=1, real_time_factor=FAST, publish_clock=False) as bot:
+        robot = turtlelab.connect("ros", port=bot.port)
+        try:
+            assert not robot.follows_sim_time
+            sim_s, wall_s = deadman_on(bot, robot)
+        finally:
+            robot.close()
+    assert 0.45 < wall_s < 1.0
+    assert sim_s > 2.0  # several seconds of the robot's time (as many as the server kept up with)
