@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 import pytest
 from ros_fakes import FakeLink
 
@@ -170,3 +172,50 @@ def test_without_clock_a_fast_virtual_robot_drives_many_of_its_seconds_on_a_wall
             robot.close()
     assert 0.45 < wall_s < 1.0
     assert sim_s > 2.0  # several seconds of the robot's time (as many as the server kept up with)
+
+
+@pytest.mark.filterwarnings("ignore::turtlelab.robot.SimulatorOptionWarning")
+def test_ground_truth_over_ros_is_asked_for_and_carries_the_robot_to_its_start():
+    with VirtualTurtleBot(world="square", profile="jazzy", port=0, seed=1, real_time_factor=4.0) as bot:
+        plain = turtlelab.connect("ros", port=bot.port, world="square")
+        try:
+            assert plain.true_pose() is None and turtlelab.sim_world(plain) is None  # as on a real robot
+        finally:
+            plain.close()
+        robot = turtlelab.connect("ros", port=bot.port, world="square", start="C", ground_truth=True)
+        try:
+            start = bot.world.pose_of("C")
+            np.testing.assert_allclose(bot.true_pose(), start, atol=1e-9)  # carried there on /sim/place
+            np.testing.assert_allclose(robot.true_pose(), start, atol=1e-6)
+            np.testing.assert_allclose(robot.odometry().pose, start, atol=1e-6)
+            assert turtlelab.sim_world(robot) is robot.world and robot.world.name == "square"
+            with robot:
+                for _ in range(10):
+                    robot.drive(0.15, 0.5)
+                    robot.sleep(0.1)
+                odometry, truth = robot.odometry(), robot.true_pose()
+            # the truth of the instant of the odometry read: apart only by the simulated drift
+            assert 0.05 < np.hypot(*(truth[:2] - start[:2])) < 0.3
+            assert np.hypot(*(truth[:2] - odometry.pose[:2])) < 0.01
+        finally:
+            robot.close()
+
+
+@pytest.mark.filterwarnings("ignore::turtlelab.robot.SimulatorOptionWarning")
+def test_collisions_of_the_simulator_arrive_as_events(tmp_path):
+    world = tmp_path / "wall.toml"
+    world.write_text('name = "wall"\narena = [1.0, 1.0]\nstart = { x = 0.5, y = 0.5, heading_deg = 0 }\n')
+    with VirtualTurtleBot(world=str(world), profile="humble", port=0, seed=1, real_time_factor=4.0) as bot:
+        robot = turtlelab.connect("ros", port=bot.port, world=str(world), ground_truth=True)
+        try:
+            with robot:
+                for _ in range(40):  # 0.35 m to the wall at 0.16 m/s: about 2.2 s
+                    robot.drive(0.16, 0.0)
+                    robot.sleep(0.1)
+                    if any(e.kind == "collision" for e in robot.pop_events()):
+                        break
+                else:
+                    raise AssertionError(f"no collision event; the simulator saw {bot.events()}")
+        finally:
+            robot.close()
+    assert bot.events() and bot.events()[0]["kind"] == "collision"

@@ -1,0 +1,107 @@
+"""Each lab over ROS (the virtual TurtleBot3 in simulated time) against the same lab on the simulator backend.
+
+    python benchmarks/bench_labs_ros.py                 # every lab, the rates of the CI table
+    python benchmarks/bench_labs_ros.py 03 06 --rounds 2
+
+Each lab runs as CI runs it: a fresh kernel under nbval (``pytest --nbval-lax``), once with
+``TURTLELAB_BACKEND=sim`` and once with ``TURTLELAB_BACKEND=ros`` against a virtual robot
+served by this process at the lab's ``real_time_factor``, interleaved round by round. The
+table gives wall seconds (median), the CPU seconds of kernel and server together, and the
+ratio ros / sim of each. A lab that fails on either backend stops the script with its output.
+
+The peer is the lab on the simulator backend: the same cells, the same kernel start-up; the
+difference is the driving, which over ROS takes the robot's time divided by the rate (plus
+what the machine cannot keep up with), where the simulator takes only the computing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
+
+# lab -> (world served, profile, real_time_factor, ground truth over ROS): the table of tests/robot/test_ros_labs*.py
+LABS = {
+    "01_frames.ipynb": ("square", "jazzy", 4.0, True),
+    "02_move_to.ipynb": ("empty", "humble", 4.0, True),
+    "03_square.ipynb": ("square", "humble", 4.0, True),
+    "04_ekf.ipynb": ("square", "humble", 4.0, False),
+    "05_scan_offsets.ipynb": ("empty", "humble", 1.0, False),
+    "06_parking.ipynb": ("parking", "humble", 2.0, False),
+    "07_mapping.ipynb": ("parking", "humble", 2.0, False),
+}
+
+
+def cpu_s() -> float:
+    """CPU seconds of this process (the server) and its finished children (the kernels)."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
+def run_lab(name: str, backend: str) -> tuple[float, float]:
+    """(wall s, cpu s) of one run of lab ``name`` under nbval on ``backend``."""
+    world, profile, rate, truth = LABS[name]
+    env = dict(os.environ, TURTLELAB_BACKEND=backend, TURTLELAB_QUICK="1")
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
+    command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-n0", "--nbval-lax", "--rootdir", str(ROOT), str(ROOT / "labs" / name)]
+    bot = None
+    if backend == "ros":
+        bot = VirtualTurtleBot(world=world, profile=profile, port=0, seed=1, real_time_factor=rate).start()
+        env.update(TURTLELAB_ROS_HOST="127.0.0.1", TURTLELAB_ROS_PORT=str(bot.port), TURTLELAB_ROS_GROUND_TRUTH="1" if truth else "0")
+    wall0, cpu0 = time.monotonic(), cpu_s()
+    try:
+        with tempfile.TemporaryDirectory() as cwd:
+            result = subprocess.run(command, cwd=cwd, env=env, capture_output=True, text=True, timeout=900)
+    finally:
+        if bot is not None:
+            bot.stop()
+    wall, cpu = time.monotonic() - wall0, cpu_s() - cpu0
+    if result.returncode != 0:
+        raise SystemExit(f"{name} failed on the {backend} backend:\n{result.stdout[-4000:]}{result.stderr[-2000:]}")
+    return wall, cpu
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("labs", nargs="*", help="lab numbers (01 ... 07); default: all")
+    parser.add_argument("--rounds", type=int, default=1)
+    args = parser.parse_args()
+    names = [n for n in LABS if not args.labs or n[:2] in args.labs]
+    samples = {(n, b): [] for n in names for b in ("sim", "ros")}
+    for r in range(args.rounds):
+        for name in names:
+            for backend in (("sim", "ros") if r % 2 == 0 else ("ros", "sim")):
+                samples[name, backend].append(run_lab(name, backend))
+                print(f"  round {r + 1}: {name} on {backend}: {samples[name, backend][-1][0]:.1f} s", file=sys.stderr, flush=True)
+    print(f"load average at the end: {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
+    print(f"{'lab':24s} {'profile':>7s} {'rate':>5s} {'sim wall':>9s} {'ros wall':>9s} {'ratio':>6s} {'sim cpu':>8s} {'ros cpu':>8s} {'ratio':>6s}")
+    totals = {"sim": [0.0, 0.0], "ros": [0.0, 0.0]}
+    for name in names:
+        _, profile, rate, _ = LABS[name]
+        med = {b: [statistics.median(s[i] for s in samples[name, b]) for i in (0, 1)] for b in ("sim", "ros")}
+        for b in med:
+            totals[b][0] += med[b][0]
+            totals[b][1] += med[b][1]
+        print(
+            f"{name:24s} {profile:>7s} {rate:5.1f} {med['sim'][0]:9.1f} {med['ros'][0]:9.1f} {med['ros'][0] / med['sim'][0]:6.2f} "
+            f"{med['sim'][1]:8.1f} {med['ros'][1]:8.1f} {med['ros'][1] / med['sim'][1]:6.2f}"
+        )
+    print(
+        f"{'all':24s} {'':>7s} {'':>5s} {totals['sim'][0]:9.1f} {totals['ros'][0]:9.1f} {totals['ros'][0] / totals['sim'][0]:6.2f} "
+        f"{totals['sim'][1]:8.1f} {totals['ros'][1]:8.1f} {totals['ros'][1] / totals['sim'][1]:6.2f}"
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,60 @@
+"""Run a lab notebook under nbval against a virtual TurtleBot3, as CI runs the labs.
+
+The notebook runs in a fresh kernel (a pytest subprocess) with only the environment switched:
+``TURTLELAB_BACKEND=ros`` and ``TURTLELAB_ROS_PORT`` of a virtual robot served by this
+process, ``real_time_factor`` times faster than real time (it then publishes /clock, and the
+ros backend follows it). ``ground_truth`` lets the lab's guarded judgements read the
+simulator's truth over ROS (``TURTLELAB_ROS_GROUND_TRUTH``).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+from turtlelab.sim.server import VirtualTurtleBot
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def run_notebook_on_ros(
+    notebook: Path, world: str, tmp_path: Path, *, profile: str = "humble", real_time_factor: float = 1.0, ground_truth: bool = False
+) -> subprocess.CompletedProcess:
+    """Run ``notebook`` under nbval against a virtual robot; fails unless the kernel really connected to it."""
+    with VirtualTurtleBot(world=world, profile=profile, port=0, seed=1, real_time_factor=real_time_factor) as bot:
+        env = dict(os.environ, TURTLELAB_BACKEND="ros", TURTLELAB_ROS_HOST="127.0.0.1", TURTLELAB_ROS_PORT=str(bot.port))
+        env["TURTLELAB_ROS_GROUND_TRUTH"] = "1" if ground_truth else "0"
+        env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
+        most_clients, done = [0], threading.Event()
+
+        def count_clients():
+            while not done.wait(0.05):
+                most_clients[0] = max(most_clients[0], bot.client_count)
+
+        watcher = threading.Thread(target=count_clients)
+        watcher.start()
+        try:
+            result = subprocess.run(
+                # one kernel, no workers of its own: the suite's workers already share the machine
+                [sys.executable, "-m", "pytest", "-q", "-n0", "-p", "no:cacheprovider", "--nbval-lax", "--rootdir", str(ROOT), str(notebook)],
+                cwd=tmp_path,  # a notebook never depends on the working directory
+                env=env,
+                capture_output=True,
+                text=True,
+                timeout=400,
+            )
+        finally:
+            done.set()
+            watcher.join()
+    assert most_clients[0] >= 1, "the notebook never connected to the virtual robot"
+    return result
+
+
+def check_lab(name: str, world: str, tmp_path: Path, **options) -> None:
+    notebook = ROOT / "labs" / name
+    assert notebook.is_file(), f"{name} is listed but missing from labs/"
+    result = run_notebook_on_ros(notebook, world, tmp_path, **options)
+    assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
