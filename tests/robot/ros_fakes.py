@@ -51,7 +51,7 @@ class FakeLink:
             return "rosgraph_msgs/msg/Clock"
         return self.cmd_vel_type if topic == "/cmd_vel" else ""
 
-    def subscribe(self, topic, type_name, callback, queue_length=1):
+    def subscribe(self, topic, type_name, callback, queue_length=1, throttle_rate_ms=0):
         self.subscriptions[topic] = (type_name, callback)
 
     def advertise(self, topic, type_name):

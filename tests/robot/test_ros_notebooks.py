@@ -8,8 +8,11 @@ backend follows it, so the labs' runs, sleeps and safety limits are in the robot
 The rate is as high as the lab's controller leaves it time to think: the mapping lab's scan
 matching and the bay parker's planning take wall time, rate times as much of the robot's, and
 the deadman stops a robot whose program is silent for 0.5 s of its time. Ground truth is
-served where the lab's guarded judgements hold over ROS too (see the closing table in
-``docs/real_robot.md``); elsewhere they are skipped as on a real robot.
+served where the lab's guarded judgements hold over ROS too; elsewhere (lab 01's scan-to-wall
+check, lab 04's EKF bounds, tuned on the simulator backend's zero latency) they are skipped as
+on a real robot. Labs 06 and 07 are not in the table: lab 06's five parking runs take about
+220 s of the robot's time and lab 07's scan matching allows at most twice real time, beyond
+the suite's budget; lab 06's two parkers run over ROS in ``test_ros_parking.py``.
 The labs that drive run on Noetic as well: ``test_ros_notebooks_noetic.py``.
 """
 
@@ -27,8 +30,6 @@ ROS2_LABS = {
     "03_square.ipynb": ("square", "jazzy", 4.0, True),
     "04_ekf.ipynb": ("square", "humble", 4.0, False),
     "05_scan_offsets.ipynb": ("empty", "humble", 4.0, False),
-    "06_parking.ipynb": ("parking", "humble", 2.0, False),
-    "07_mapping.ipynb": ("parking", "jazzy", 2.0, False),
 }
 
 

@@ -133,10 +133,16 @@ class RosbridgeLink:
         self._connected = False
 
     # ----- topics ----------------------------------------------------------------------------
-    def subscribe(self, topic: str, type_name: str, callback: Callable[[dict], None], *, queue_length: int = 1) -> None:
-        """Call ``callback(msg)`` on the loop thread for every message on ``topic`` (kept across reconnects)."""
+    def subscribe(
+        self, topic: str, type_name: str, callback: Callable[[dict], None], *, queue_length: int = 1, throttle_rate_ms: int = 0
+    ) -> None:
+        """Call ``callback(msg)`` on the loop thread for every message on ``topic`` (kept across reconnects).
+
+        ``throttle_rate_ms`` > 0 asks rosbridge for at most one message per that many milliseconds
+        (the newest kept for later with ``queue_length``): a fast topic costs less over Wi-Fi.
+        """
         roslibpy = import_roslibpy()
-        subscription = roslibpy.Topic(self._ros, topic, type_name, queue_length=queue_length)
+        subscription = roslibpy.Topic(self._ros, topic, type_name, queue_length=queue_length, throttle_rate=throttle_rate_ms)
         subscription.subscribe(callback)
         self._topics.append(subscription)
 

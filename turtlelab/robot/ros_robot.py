@@ -70,6 +70,8 @@ LOGGER = logging.getLogger("turtlelab.robot")
 TOPICS = {"cmd_vel": "/cmd_vel", "odom": "/odom", "scan": "/scan", "imu": "/imu"}
 # what only a simulator offers
 SIM_TOPICS = {"truth": "/sim/ground_truth", "events": "/sim/events", "place": "/sim/place"}
+# the IMU at most this often [ms of wall time]: only its latest yaw is read, and Noetic's 200 Hz is much JSON
+IMU_THROTTLE_MS = 20
 
 
 class SafetyStopError(TurtlelabError, RuntimeError):
@@ -358,7 +360,8 @@ class RosRobot(Robot):
             "scan": (self.profile.scan_type, scan_from_message),
         }
         for key, (type_name, convert) in converters.items():
-            self._link.subscribe(TOPICS[key], type_name, self._make_callback(key, convert))
+            throttle = {"throttle_rate_ms": IMU_THROTTLE_MS} if key == "imu" else {}
+            self._link.subscribe(TOPICS[key], type_name, self._make_callback(key, convert), **throttle)
 
     def _make_callback(self, key: str, convert) -> Callable[[dict], None]:
         def on_message(msg: dict) -> None:
