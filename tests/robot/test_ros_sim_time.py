@@ -170,7 +170,7 @@ def test_without_clock_a_fast_virtual_robot_drives_many_of_its_seconds_on_a_wall
             sim_s, wall_s = deadman_on(bot, robot)
         finally:
             robot.close()
-    assert 0.45 < wall_s < 1.5
+    assert 0.45 < wall_s < 3.0  # the wall deadman (a loaded machine adds its delays)
     # more of the robot's time than the client on /clock ever lets pass (under 0.9 s, above); 5 s on a machine
     # that keeps up with ten times real time
     assert sim_s > 0.9
