@@ -21,9 +21,10 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def run_notebook_on_ros(
-    notebook: Path, world: str, tmp_path: Path, *, profile: str = "humble", real_time_factor: float = 1.0, ground_truth: bool = False
+    notebook: Path, world: str, tmp_path: Path, *, profile: str = "humble", real_time_factor: float = 1.0, ground_truth: bool = False,
+    connects: bool = True,
 ) -> subprocess.CompletedProcess:
-    """Run ``notebook`` under nbval against a virtual robot; fails unless the kernel really connected to it."""
+    """Run ``notebook`` under nbval against a virtual robot; with ``connects``, fails unless the kernel really connected to it."""
     with VirtualTurtleBot(world=world, profile=profile, port=0, seed=1, real_time_factor=real_time_factor) as bot:
         env = dict(os.environ, TURTLELAB_BACKEND="ros", TURTLELAB_ROS_HOST="127.0.0.1", TURTLELAB_ROS_PORT=str(bot.port))
         env["TURTLELAB_ROS_GROUND_TRUTH"] = "1" if ground_truth else "0"
@@ -49,7 +50,8 @@ def run_notebook_on_ros(
         finally:
             done.set()
             watcher.join()
-    assert most_clients[0] >= 1, "the notebook never connected to the virtual robot"
+    if connects:
+        assert most_clients[0] >= 1, "the notebook never connected to the virtual robot"
     return result
 
 

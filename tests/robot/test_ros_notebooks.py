@@ -36,4 +36,5 @@ ROS2_LABS = {
 @pytest.mark.parametrize("name", ROS2_LABS)
 def test_lab_runs_unchanged_on_the_ros_backend(name, tmp_path):
     world, profile, rate, truth = ROS2_LABS[name]
-    check_lab(name, world, tmp_path, profile=profile, real_time_factor=rate, ground_truth=truth)
+    # lab 05 computes on scans of hand-placed posts (SimRobot worlds of its own) and drives no robot
+    check_lab(name, world, tmp_path, profile=profile, real_time_factor=rate, ground_truth=truth, connects=name != "05_scan_offsets.ipynb")
