@@ -31,7 +31,7 @@ sys.path.insert(0, str(ROOT))
 
 from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
 
-# lab -> (world served, profile, real_time_factor, ground truth over ROS): the table of tests/robot/test_ros_labs*.py
+# lab -> (world served, profile, real_time_factor, ground truth over ROS): as tests/robot/test_ros_notebooks.py, with labs 06 and 07 at 2x
 LABS = {
     "01_frames.ipynb": ("square", "jazzy", 4.0, True),
     "02_move_to.ipynb": ("empty", "humble", 4.0, True),
