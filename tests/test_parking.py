@@ -7,14 +7,31 @@ import math
 import numpy as np
 import pytest
 
+from dataclasses import replace
+
 from turtlelab.bay import locate_bay
+from turtlelab.bayparker import BayFixes, BayParkerTuning, PointMap, footprint_centre_R
 from turtlelab.errors import ConfigError
 from turtlelab.gridplan import ClearanceGrid, NoPathError, plan_path
 from turtlelab.parking import BayParker, ReportParker, path_divergence_m, report_path
 from turtlelab.sim import SimRobot
 from turtlelab.world import load_world
-from turtlelab.sim.parking import HEADING_TOL_RAD, footprint_in_bay, perturbed_world, run_parking, sweep
-from turtlelab.spec import BURGER
+from turtlelab.frames import robot_to_world
+from turtlelab.shapes import Circle, Wall
+from turtlelab.sim.parking import (
+    HEADING_TOL_RAD,
+    NARROW,
+    WIDE,
+    Case,
+    case_problem,
+    feasible_case,
+    footprint_in_bay,
+    perturbed_case,
+    perturbed_world,
+    run_parking,
+    sweep,
+)
+from turtlelab.spec import BURGER, LDS01
 
 
 @pytest.fixture(scope="module")
@@ -131,6 +148,10 @@ def test_bay_method_ends_close_to_the_parked_pose(world):
     # the approach kept the footprint's turning circle clear, so the only close shapes are the bay's walls
     assert outcome.min_clearance_m > 0.035
     assert [name for _, name in parker.phases] == ["look", "drive", "align", "dock", "settle", "done"]
+    # the footprint's centre (32 mm behind the axle), not the axle, stands on the bay's centre
+    np.testing.assert_allclose(footprint_centre_R(BURGER), (-0.032, 0.0))
+    axle_from_centre_m = np.hypot(*(trace.truth[-1, :2] - world.bays["P"].center))
+    assert 0.032 - 0.01 < axle_from_centre_m < 0.032 + 0.01
 
 
 def test_constant_offsets_diverge_more_than_proportional_ones(world):
@@ -152,3 +173,127 @@ def test_sweep_is_the_same_serial_and_parallel():
     parallel = sweep(2, methods=("report",), workers=2, seed=7, progress=lambda done, total: calls.append((done, total)))
     assert serial.rows == parallel.rows
     assert calls == [(1, 2), (2, 2)]
+
+
+# ----- the parts of BayParker ----------------------------------------------------------------------
+def test_bay_fixes_drop_a_far_fix_that_disagrees_with_near_ones():
+    truth = np.array([2.65, 0.95, 0.0])
+    fixes = BayFixes(truth + [0.05, 0.0, 0.0], (0.3, 0.3), BayParkerTuning(), LDS01)
+    fixes.add(0.0, truth + [0.11, 0.0, 0.1], range_m=1.1)  # one bad early fix from far away: 11 cm deep, 6 degrees
+    np.testing.assert_allclose(fixes.estimate, truth + [0.05, 0.0, 0.0])  # one fix alone does not move it
+    for t, offset in ((1.0, [0.004, -0.002, 0.003]), (1.2, [-0.003, 0.001, -0.002]), (1.4, [0.001, 0.002, 0.0])):
+        fixes.add(t, truth + offset, range_m=0.45)
+    assert fixes.agreeing == 3 and fixes.dropped >= 1
+    np.testing.assert_allclose(fixes.estimate, truth, atol=0.004)
+
+
+def test_point_map_keeps_one_newest_point_per_cell_and_forgets_old_cells():
+    points = PointMap(cell_m=0.02, memory_s=1.0)
+    points.add(np.array([[0.001, 0.001], [0.005, 0.005], [0.5, 0.5]]), t_s=0.0)
+    assert len(points.points) == 2  # the first two share a cell
+    points.add(np.array([[0.009, 0.009]]), t_s=0.8)  # the same cell seen again: its newest point counts
+    assert [0.009, 0.009] in points.points.tolist() and len(points.points) == 2
+    points.add(np.array([[1.0, 1.0]]), t_s=1.5)  # (0.5, 0.5) was last seen 1.5 s ago: forgotten
+    assert sorted(points.points.tolist()) == [[0.009, 0.009], [1.0, 1.0]]
+
+
+# ----- the widened sweep's cases -----------------------------------------------------------------
+def test_narrow_cases_are_the_old_perturbation(world):
+    case = perturbed_case(world, np.random.default_rng(3), NARROW[0])
+    assert case.map is world or case.map.bays == world.bays and case.map.start == world.start
+    old = perturbed_world(world, np.random.default_rng(3), shift_m=0.03)
+    assert case.truth.bays == old.bays and case.truth.boxes == old.boxes and case.truth.circles == old.circles
+
+
+def test_each_wide_kind_changes_what_it_says(world):
+    kinds = {k.name: k for k in WIDE}
+    bay = world.bays["P"]
+    for i in range(5):
+        rng = np.random.default_rng(i)
+        mirrored = perturbed_case(world, rng, kinds["mirrored"])
+        assert mirrored.map.start[1] == pytest.approx(world.arena[1] - world.start[1])
+        assert mirrored.map.bays["P"].center[1] == pytest.approx(world.arena[1] - bay.center[1])
+        sized = perturbed_case(world, rng, kinds["bay size"])
+        depth, width = sized.map.bays["P"].size
+        assert 0.19 <= depth <= 0.40 and 0.25 <= width <= 0.36 and sized.truth.bays["P"].size == (depth, width)
+        off = perturbed_case(world, rng, kinds["map off"])
+        gap = np.hypot(*np.subtract(off.truth.bays["P"].center, off.map.bays["P"].center))
+        assert gap <= 0.12 + 0.03 * math.sqrt(2)
+        moved = perturbed_case(world, rng, kinds["start moved"])
+        assert np.all(np.abs(np.subtract(moved.map.start, world.start)) <= (0.10, 0.10, math.radians(15.0)))
+        assert moved.truth.start == moved.map.start  # the robot knows where it starts
+
+
+def _case(world, **changes) -> Case:
+    truth = replace(world, **changes)
+    return Case("hand-made", world, truth)
+
+
+def test_case_problem_finds_what_makes_a_case_infeasible(world):
+    bay = world.bays["P"]
+    assert case_problem(Case("nominal", world, world)) is None
+    narrow = _case(world, bays={"P": replace(bay, size=(0.30, 0.24))})
+    assert "less than 2 cm a side" in case_problem(narrow)
+    shallow = _case(world, bays={"P": replace(bay, size=(0.18, 0.30))})
+    assert "less than 2 cm a side" in case_problem(shallow)
+    outside = _case(world, bays={"P": replace(bay, center=(2.9, 0.95))})
+    assert case_problem(outside) == "the bay reaches outside the arena"
+    post_in_bay = _case(world, circles=world.circles + (Circle((2.7, 0.95), 0.03),))
+    assert case_problem(post_in_bay) == "an obstacle or wall reaches into the bay"
+    post_at_entrance = _case(world, circles=world.circles + (Circle((2.35, 0.95), 0.03),))
+    assert case_problem(post_at_entrance) == "the straight drive into the bay is blocked"
+    start_in_box = _case(world, start=(1.1, 0.22, 0.0))
+    assert case_problem(start_in_box).startswith("the start puts the robot")
+    walled_off = _case(world, walls=world.walls + (Wall((1.6, 0.0), (1.6, 1.35)),))  # a gap of 25 cm: less than the 2 x 0.169 m circle
+    assert case_problem(walled_off).startswith("no corridor to the bay")
+    opening = _case(world, walls=world.walls + (Wall((1.6, 0.0), (1.6, 1.0)),))  # a gap of 60 cm: room to pass
+    assert case_problem(opening) is None
+
+
+def test_feasible_case_redraws_until_the_case_is_feasible(world):
+    too_wide = replace(WIDE[6], name="too narrow sometimes", bay_width_m=(0.22, 0.28))
+    rng = np.random.default_rng(0)
+    redraws = []
+    for _ in range(8):
+        case, redrawn = feasible_case(world, rng, too_wide)
+        redraws.append(redrawn)
+        assert case_problem(case) is None and case.truth.bays["P"].size[1] >= 0.25
+    assert sum(redraws) > 0  # half the widths drawn are infeasible
+
+
+# ----- how BayParker fails: never blind, always with an event ------------------------------------------
+def test_a_bay_outside_every_search_window_ends_with_no_fix_and_no_collision(world):
+    bay = world.bays["P"]
+    wrong_map = replace(world, bays={"P": replace(bay, center=(bay.center[0], bay.center[1] - 0.45))})
+    trace, outcome, parker = run_parking("bay", world, seed=0, nominal=wrong_map)
+    (event,) = trace.events_of("no fix")
+    assert "no bay of 0.30 m x 0.30 m" in event.detail["reason"]
+    assert outcome.failure == "no fix" and not outcome.collided and not outcome.parked
+    assert parker.phases[-1][1] == "failed" and "dock" not in [name for _, name in parker.phases]
+
+
+def test_a_walled_off_bay_ends_with_no_path_and_no_collision(world):
+    walled = replace(world, walls=world.walls + (Wall((2.2, 0.0), (2.2, 1.6)),))
+    trace, outcome, parker = run_parking("bay", walled, seed=0, max_time_s=60.0)
+    (event,) = trace.events_of("no path")
+    assert event.detail["waited_s"] == BayParkerTuning().give_up_s and "clearance" in event.detail["reason"]
+    assert outcome.failure == "no path" and not outcome.collided
+
+
+def test_the_footprint_parks_in_a_bay_only_20_cm_deep(world):
+    bay = world.bays["P"]
+    shallow = replace(world, bays={"P": replace(bay, size=(0.20, 0.30))})
+    trace, outcome, parker = run_parking("bay", shallow, seed=0)
+    assert outcome.success, outcome.row()
+    corners_B = robot_to_world(BURGER.footprint, trace.truth[-1])[:, 0] - bay.center[0]
+    assert corners_B.min() > -0.10 and corners_B.max() < 0.10  # both ends inside: 27 mm to spare at each
+    assert outcome.position_error_m < 0.01
+
+
+@pytest.mark.slow
+def test_bay_parker_parks_in_95_percent_of_200_widened_cases_without_a_collision():
+    result = sweep(207, methods=("bay",), perturbation="wide", workers=1, seed=0)
+    (row,) = result.summary()
+    assert row["cases"] == 207 and row["collisions"] == 0, result.by_kind()
+    assert result.success_rate("bay") >= 0.95, result.by_kind()
+    assert all(r["failure"] for r in result.rows if not r["success"])  # every failure says why

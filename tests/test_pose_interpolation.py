@@ -113,6 +113,6 @@ def test_bay_parker_reads_odometry_at_a_scan_stamp_with_it():
     parker = BayParker((1.0, 1.0, 0.0), (0.3, 0.3))
     times, poses = _history()
     for t, p in zip(times, poses):
-        parker._history.append((t, p))
+        parker.history.add(t, p)
     for stamp in (-0.2, 0.0, 0.18, 0.55, 1.0, 3.0):
-        np.testing.assert_allclose(parker._pose_at(stamp), piecewise_oracle(times, poses, stamp), atol=1e-12)
+        np.testing.assert_allclose(parker.history.at(stamp), piecewise_oracle(times, poses, stamp), atol=1e-12)

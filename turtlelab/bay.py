@@ -27,7 +27,7 @@ import numpy as np
 
 from ._validate import pose_array, positive_float
 from .errors import ConfigError
-from .frames import world_to_robot, wrap_angle
+from .frames import wrap_angle
 
 __all__ = ["BayFix", "locate_bay", "bay_wall_residuals"]
 
@@ -51,6 +51,27 @@ class BayFix:
         return int(sum(self.inliers))
 
 
+def _wall_distances(qx, qy, half_depth_m: float, half_width_m: float) -> np.ndarray:
+    """(..., 3) distance of each bay-frame point (qx, qy) to the back, left and right wall segments.
+
+    Perpendicular part and overshoot beyond a segment's ends:  back = hypot(qx - d/2, max(|qy| - w/2, 0)),
+    left/right = hypot(qy -+ w/2, max(|qx| - d/2, 0)).
+    """
+    over_x = np.maximum(np.abs(qx) - half_depth_m, 0.0)
+    back = np.hypot(qx - half_depth_m, np.maximum(np.abs(qy) - half_width_m, 0.0))
+    left = np.hypot(qy - half_width_m, over_x)
+    right = np.hypot(qy + half_width_m, over_x)
+    return np.stack([back, left, right], axis=-1)
+
+
+def _to_bay(points, poses):
+    """Points (n, 2) into the frames of poses (..., 3): q = R(theta)^T (p - t), as qx, qy of shape (..., n)."""
+    poses = np.asarray(poses, dtype=float)
+    c, s = np.cos(poses[..., 2:3]), np.sin(poses[..., 2:3])
+    dx, dy = points[:, 0] - poses[..., 0:1], points[:, 1] - poses[..., 1:2]
+    return c * dx + s * dy, -s * dx + c * dy
+
+
 def bay_wall_residuals(points_W, bay_pose, size_m) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """For each point: (residual to its nearest wall [m], that wall's index, q in the bay frame).
 
@@ -58,22 +79,37 @@ def bay_wall_residuals(points_W, bay_pose, size_m) -> tuple[np.ndarray, np.ndarr
     the wall segment (beyond a segment's end, the distance to its end point).
     """
     depth, width = size_m
-    q = world_to_robot(np.asarray(points_W, dtype=float).reshape(-1, 2), bay_pose)
-    hx, hy = 0.5 * depth, 0.5 * width
-    # distance to each segment: perpendicular part and the overshoot beyond its ends
-    back = np.hypot(q[:, 0] - hx, np.maximum(np.abs(q[:, 1]) - hy, 0.0))
-    over_x = np.maximum(np.abs(q[:, 0]) - hx, 0.0)
-    left = np.hypot(q[:, 1] - hy, over_x)
-    right = np.hypot(q[:, 1] + hy, over_x)
-    distances = np.stack([back, left, right], axis=1)
+    points = np.asarray(points_W, dtype=float).reshape(-1, 2)
+    qx, qy = _to_bay(points, np.asarray(bay_pose, dtype=float))
+    distances = _wall_distances(qx, qy, 0.5 * depth, 0.5 * width)
     wall = np.argmin(distances, axis=1)
-    return distances[np.arange(len(q)), wall], wall, q
+    return distances[np.arange(len(points)), wall], wall, np.column_stack([qx, qy])
 
 
-def _score(points, pose, size_m, gate_m) -> float:
-    residual, _, _ = bay_wall_residuals(points, pose, size_m)
-    # truncated quadratic: each point counts 1 at the wall, 0 beyond the gate
-    return float(np.sum(np.clip(1.0 - (residual / gate_m) ** 2, 0.0, None)))
+def _hypotheses(guess, window_m: float, window_rad: float, step_m: float, step_rad: float) -> np.ndarray:
+    """(m, 3) poses on a grid of +-window around ``guess``, offsets taken in the guess's frame."""
+    n_xy = 2 * int(np.ceil(window_m / step_m)) + 1
+    n_rad = 2 * int(np.ceil(window_rad / step_rad)) + 1
+    da, dx, dy = np.meshgrid(np.linspace(-window_rad, window_rad, n_rad), np.linspace(-window_m, window_m, n_xy), np.linspace(-window_m, window_m, n_xy), indexing="ij")
+    c, s = np.cos(guess[2]), np.sin(guess[2])
+    return np.column_stack([(guess[0] + c * dx - s * dy).ravel(), (guess[1] + s * dx + c * dy).ravel(), (guess[2] + da).ravel()])
+
+
+def _best_hypothesis(points, hypotheses, size_m, gate_m: float) -> np.ndarray:
+    """The hypothesis (3,) whose walls explain most points: each point scores a truncated quadratic,
+    1 at a wall and 0 beyond ``gate_m``; all hypotheses are scored at once."""
+    qx, qy = _to_bay(points, hypotheses)  # (m, n) each
+    half_depth, half_width = 0.5 * size_m[0], 0.5 * size_m[1]
+    residual = _wall_distances(qx, qy, half_depth, half_width).min(axis=-1)
+    score = np.clip(1.0 - (residual / gate_m) ** 2, 0.0, None).sum(axis=1)
+    # a bay is empty: a point well inside its clear area counts against the hypothesis
+    score -= np.count_nonzero(_well_inside(qx, qy, half_depth, half_width, gate_m), axis=1)
+    return hypotheses[int(np.argmax(score))]
+
+
+def _well_inside(qx, qy, half_depth_m: float, half_width_m: float, gate_m: float):
+    """True for bay-frame points more than ``gate_m`` inside the clear area (|qx| < d/2, |qy| < w/2)."""
+    return (np.abs(qx) < half_depth_m - gate_m) & (np.abs(qy) < half_width_m - gate_m)
 
 
 def locate_bay(
@@ -87,14 +123,18 @@ def locate_bay(
     min_points: int = 4,
     coarse: bool = True,
     iterations: int = 6,
+    both_sides: bool = False,
 ) -> BayFix | None:
     """The pose of a bay of ``size_m`` = (depth, width) that best explains ``points_W`` (n, 2).
 
     ``guess_pose`` (3,) is where the bay is expected (from the map, or the last fix); the
     bay is searched within +-``window_m`` and +-``window_rad`` of it (``coarse=False``
-    only refines the guess). Points farther than ``window_m`` + 2 ``gate_m`` from every wall
-    of the guess are ignored. Returns None when the back wall or both side walls have fewer
-    than ``min_points`` inliers within ``gate_m``.
+    only refines the guess), on a grid of hypotheses 1.5 ``gate_m`` and 0.05 rad apart. Points
+    farther than ``window_m`` + 2 ``gate_m`` from every wall of the guess are ignored. Returns
+    None when the back wall or both side walls have fewer than ``min_points`` inliers within
+    ``gate_m``, or when ``min_points`` or more points lie inside the bay (a bay is empty; the coarse
+    search counts each such point against a hypothesis). ``both_sides`` asks for ``min_points``
+    on each side wall: a corner of two walls elsewhere then passes for no bay.
     """
     guess = pose_array("guess_pose", guess_pose)
     depth, width = (positive_float("size_m[0]", size_m[0]), positive_float("size_m[1]", size_m[1]))
@@ -103,51 +143,46 @@ def locate_bay(
     points = np.asarray(points_W, dtype=float).reshape(-1, 2)
     if points.size == 0:
         return None
-    residual, _, _ = bay_wall_residuals(points, guess, size)
-    points = points[residual <= window_m + 2.0 * gate_m]
+    half_depth, half_width = 0.5 * depth, 0.5 * width
+    qx, qy = _to_bay(points, guess)
+    points = points[_wall_distances(qx, qy, half_depth, half_width).min(axis=-1) <= window_m + 2.0 * gate_m]
     if len(points) < 2 * min_points:
         return None
 
-    best = guess
-    if coarse:
-        # hypotheses on a 5 x 5 x 5 grid around the guess; keep the best scored one
-        steps = np.linspace(-1.0, 1.0, 5)
-        c, s = np.cos(guess[2]), np.sin(guess[2])
-        best_score = -1.0
-        for da in steps * window_rad:
-            for dx in steps * window_m:
-                for dy in steps * window_m:
-                    pose = np.array([guess[0] + c * dx - s * dy, guess[1] + s * dx + c * dy, guess[2] + da])
-                    score = _score(points, pose, size, 2.0 * gate_m)
-                    if score > best_score:
-                        best, best_score = pose, score
-    pose = best.copy()
+    pose = _best_hypothesis(points, _hypotheses(guess, window_m, window_rad, 1.5 * gate_m, 0.05), size, 2.0 * gate_m) if coarse else guess.copy()
     for _ in range(iterations):
-        residual, wall, q = bay_wall_residuals(points, pose, size)
-        inlier = residual <= (2.0 * gate_m)
-        if inlier.sum() < 3:
+        qx, qy = _to_bay(points, pose)
+        distances = _wall_distances(qx, qy, half_depth, half_width)
+        wall = np.argmin(distances, axis=1)
+        inlier = distances[np.arange(len(points)), wall] <= 2.0 * gate_m
+        if np.count_nonzero(inlier) < 3:
             return None
-        q, wall = q[inlier], wall[inlier]
+        qx, qy, wall = qx[inlier], qy[inlier], wall[inlier]
         c, s = np.cos(pose[2]), np.sin(pose[2])
         is_back = wall == _BACK
         # signed residuals and their Jacobians with respect to (t_x, t_y, theta)
-        r = np.where(is_back, q[:, 0] - 0.5 * depth, q[:, 1] - np.where(wall == _LEFT, 0.5 * width, -0.5 * width))
-        J = np.where(
-            is_back[:, None],
-            np.column_stack([np.full(len(q), -c), np.full(len(q), -s), q[:, 1]]),
-            np.column_stack([np.full(len(q), s), np.full(len(q), -c), -q[:, 0]]),
-        )
+        r = np.where(is_back, qx - half_depth, qy - np.where(wall == _LEFT, half_width, -half_width))
+        J = np.empty((len(r), 3))
+        J[:, 0] = np.where(is_back, -c, s)
+        J[:, 1] = np.where(is_back, -s, -c)
+        J[:, 2] = np.where(is_back, qy, -qx)
         # Gauss-Newton step with a little damping:  (J^T J + lambda I) delta = -J^T r
         delta = np.linalg.solve(J.T @ J + 1e-6 * np.eye(3), -J.T @ r)
         pose = pose + delta
         pose[2] = wrap_angle(pose[2])
-        if np.max(np.abs(delta)) < 1e-5:
+        if np.max(np.abs(delta)) < 1e-4:
             break
-    residual, wall, _ = bay_wall_residuals(points, pose, size)
+    qx, qy = _to_bay(points, pose)
+    distances = _wall_distances(qx, qy, half_depth, half_width)
+    wall = np.argmin(distances, axis=1)
+    residual = distances[np.arange(len(points)), wall]
     inlier = residual <= gate_m
-    counts = tuple(int(np.sum(inlier & (wall == k))) for k in (_BACK, _LEFT, _RIGHT))
-    if counts[0] < min_points or max(counts[1], counts[2]) < min_points:
+    counts = tuple(int(np.count_nonzero(inlier & (wall == k))) for k in (_BACK, _LEFT, _RIGHT))
+    sides = min(counts[1], counts[2]) if both_sides else max(counts[1], counts[2])
+    if counts[0] < min_points or sides < min_points:
         return None
+    if np.count_nonzero(_well_inside(qx, qy, half_depth, half_width, gate_m)) >= min_points:
+        return None  # something stands in it: not an empty bay
     rms = float(np.sqrt(np.mean(residual[inlier] ** 2)))
     return BayFix(pose, counts, rms)
 

@@ -9,16 +9,16 @@ both while driving straight and while turning at a corner.
 1. Occupancy: every obstacle point marks its cell.
 2. Clearance: the Euclidean distance transform gives each cell's distance to the nearest
    occupied cell (``scipy.ndimage.distance_transform_edt``).
-3. A* over the 8-connected free cells (clearance >= required), with step cost
+3. The cheapest path over the 8-connected free cells (clearance >= required), with step cost
        length * (1 + k / clearance)
-   so that among short paths it prefers the ones that keep away from obstacles.
+   so that among short paths it prefers the ones that keep away from obstacles (Dijkstra's
+   algorithm, ``scipy.sparse.csgraph.dijkstra``).
 4. The cell path is shortened by dropping every vertex whose neighbours see each other
    through free cells (line of sight sampled at a quarter cell).
 """
 
 from __future__ import annotations
 
-import heapq
 import math
 from dataclasses import dataclass
 
@@ -107,7 +107,14 @@ def plan_path(grid: ClearanceGrid, start_W, goal_W, required_m: float, *, keep_a
     through cells of clearance >= ``required_m``. ``keep_away`` [m] weighs clearance
     against length (the k of the step cost). Raises NoPathError when the start or goal
     lack the clearance, or no path exists.
+
+    The cheapest cell path is found by Dijkstra's algorithm (``scipy.sparse.csgraph``, in
+    compiled code) on the graph of free cells, each joined to its 8 neighbours by an edge of
+    the step cost above; with the straight-line heuristic A* would find a path of the same cost.
     """
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import dijkstra
+
     start, goal = point_array("start_W", start_W), point_array("goal_W", goal_W)
     required_m = positive_float("required_m", required_m)
     clearance = grid.clearance_m
@@ -118,39 +125,32 @@ def plan_path(grid: ClearanceGrid, start_W, goal_W, required_m: float, *, keep_a
                 f"the {name} {point.round(3).tolist()} has {clearance[cell]:.3f} m of clearance, less than the required {required_m:.3f} m"
             )
     ny, nx = clearance.shape
-    cell = grid.cell_m
-    # h = straight-line distance: admissible, since every step costs at least its length
-    g_cost = {s: 0.0}
-    parent = {s: s}
-    heap = [(cell * math.dist(s, g), s)]
-    done = set()
-    while heap:
-        _, current = heapq.heappop(heap)
-        if current == g:
-            break
-        if current in done:
-            continue
-        done.add(current)
-        r, c = current
-        for dr, dc in _NEIGHBOURS:
-            nb = (r + dr, c + dc)
-            if not (0 <= nb[0] < ny and 0 <= nb[1] < nx) or nb in done:
-                continue
-            free_m = clearance[nb]
-            if free_m < required_m:
-                continue
-            step = cell * math.hypot(dr, dc) * (1.0 + keep_away / free_m)
-            cost = g_cost[current] + step
-            if cost < g_cost.get(nb, math.inf):
-                g_cost[nb] = cost
-                parent[nb] = current
-                heapq.heappush(heap, (cost + cell * math.dist(nb, g), nb))
-    if g not in parent:
+    free = clearance >= required_m
+    index = np.full((ny, nx), -1, dtype=np.int64)
+    index[free] = np.arange(np.count_nonzero(free))
+    sources, targets, costs = [], [], []
+    for dr, dc in _NEIGHBOURS:
+        # cells (r, c) and (r + dr, c + dc), both on the grid
+        a = index[max(0, -dr) : ny - max(0, dr), max(0, -dc) : nx - max(0, dc)]
+        b = index[max(0, dr) : ny + min(0, dr), max(0, dc) : nx + min(0, dc)]
+        free_b = clearance[max(0, dr) : ny + min(0, dr), max(0, dc) : nx + min(0, dc)]
+        both = (a >= 0) & (b >= 0)
+        sources.append(a[both])
+        targets.append(b[both])
+        # step cost: length * (1 + k / clearance of the cell stepped into)
+        costs.append(grid.cell_m * math.hypot(dr, dc) * (1.0 + keep_away / free_b[both]))
+    n = int(np.count_nonzero(free))
+    graph = csr_matrix((np.concatenate(costs), (np.concatenate(sources), np.concatenate(targets))), shape=(n, n))
+    _, parent = dijkstra(graph, indices=int(index[s]), return_predecessors=True)
+    i_goal = int(index[g])
+    if i_goal != index[s] and parent[i_goal] < 0:
         raise NoPathError(f"no path from {start.round(3).tolist()} to {goal.round(3).tolist()} keeps {required_m:.3f} m of clearance")
-    cells = [g]
-    while cells[-1] != s:
-        cells.append(parent[cells[-1]])
-    points = [start] + [grid.center_of(c) for c in reversed(cells[1:-1])] + [goal]
+    rows, cols = np.nonzero(free)  # cell of each graph node, in index order
+    chain = [i_goal]
+    while chain[-1] != index[s]:
+        chain.append(int(parent[chain[-1]]))
+    middle = [grid.center_of((rows[i], cols[i])) for i in reversed(chain[1:-1])]
+    points = [start] + middle + [goal]
     return _shortcut(grid, np.array(points), required_m)
 
 
