@@ -57,7 +57,7 @@ def test_locate_bay_recovers_a_moved_bay_from_an_exact_scan(world, start):
     robot = SimRobot(world, start=start, noise=False, seed=0)
     points = robot.scan().points_world(robot.true_pose())
     guess = truth + [0.06, -0.05, 0.1]  # the map is off by 6 cm, 5 cm and 6 degrees
-    fix = locate_bay(points, guess, world.bays["P"].size, gate_m=0.02)
+    fix = locate_bay(points, guess, world.bays["P"].size_m, gate_m=0.02)
     assert fix is not None
     np.testing.assert_allclose(fix.pose, truth, atol=2e-3)
     assert fix.rms_m < 1e-3
@@ -66,8 +66,8 @@ def test_locate_bay_recovers_a_moved_bay_from_an_exact_scan(world, start):
 def test_locate_bay_refuses_a_scan_without_the_bay(world):
     robot = SimRobot(world, start=(0.5, 0.5, math.pi), noise=False, seed=0)  # facing away, bay far
     points = robot.scan().points_world(robot.true_pose())
-    far_points = points[np.hypot(*(points - world.bays["P"].center).T) > 0.5]
-    assert locate_bay(far_points, world.bays["P"].pose, world.bays["P"].size) is None
+    far_points = points[np.hypot(*(points - world.bays["P"].center_W).T) > 0.5]
+    assert locate_bay(far_points, world.bays["P"].pose, world.bays["P"].size_m) is None
 
 
 def test_plan_path_keeps_the_clearance_it_promises(world):
@@ -106,8 +106,8 @@ def test_path_divergence_is_distance_to_the_polyline():
 def test_report_path_runs_along_the_wall_then_into_the_bay(world):
     path = report_path(world.start_pose, world.bays["P"].pose)
     assert path[1, 1] == pytest.approx(world.start_pose[1])  # level with the start: along the wall
-    np.testing.assert_allclose(path[-1], world.bays["P"].center)
-    np.testing.assert_allclose(path[-2], np.asarray(world.bays["P"].center) - (0.45, 0.0))
+    np.testing.assert_allclose(path[-1], world.bays["P"].center_W)
+    np.testing.assert_allclose(path[-2], np.asarray(world.bays["P"].center_W) - (0.45, 0.0))
 
 
 def test_bad_parker_arguments():
@@ -123,10 +123,10 @@ def test_bad_parker_arguments():
 
 def test_perturbed_world_moves_each_shape_a_few_centimetres(world):
     moved = perturbed_world(world, np.random.default_rng(3), shift_m=0.03)
-    for before, after in [(world.boxes[0].center, moved.boxes[0].center), (world.circles[0].center, moved.circles[0].center), (world.bays["P"].center, moved.bays["P"].center)]:
+    for before, after in [(world.boxes[0].center_W, moved.boxes[0].center_W), (world.circles[0].center_W, moved.circles[0].center_W), (world.bays["P"].center_W, moved.bays["P"].center_W)]:
         shift = np.abs(np.subtract(after, before))
         assert np.all(shift <= 0.03) and np.any(shift > 0.0)
-    assert moved.bays["P"].size == world.bays["P"].size
+    assert moved.bays["P"].size_m == world.bays["P"].size_m
 
 
 # ----- the report's scenario, end to end --------------------------------------------------------
@@ -150,7 +150,7 @@ def test_bay_method_ends_close_to_the_parked_pose(world):
     assert [name for _, name in parker.phases] == ["look", "drive", "align", "dock", "settle", "done"]
     # the footprint's centre (32 mm behind the axle), not the axle, stands on the bay's centre
     np.testing.assert_allclose(footprint_centre_R(BURGER), (-0.032, 0.0))
-    axle_from_centre_m = np.hypot(*(trace.truth[-1, :2] - world.bays["P"].center))
+    axle_from_centre_m = np.hypot(*(trace.truth[-1, :2] - world.bays["P"].center_W))
     assert 0.032 - 0.01 < axle_from_centre_m < 0.032 + 0.01
 
 
@@ -212,12 +212,12 @@ def test_each_wide_kind_changes_what_it_says(world):
         rng = np.random.default_rng(i)
         mirrored = perturbed_case(world, rng, kinds["mirrored"])
         assert mirrored.map.start[1] == pytest.approx(world.arena[1] - world.start[1])
-        assert mirrored.map.bays["P"].center[1] == pytest.approx(world.arena[1] - bay.center[1])
+        assert mirrored.map.bays["P"].center_W[1] == pytest.approx(world.arena[1] - bay.center_W[1])
         sized = perturbed_case(world, rng, kinds["bay size"])
-        depth, width = sized.map.bays["P"].size
-        assert 0.19 <= depth <= 0.40 and 0.25 <= width <= 0.36 and sized.truth.bays["P"].size == (depth, width)
+        depth, width = sized.map.bays["P"].size_m
+        assert 0.19 <= depth <= 0.40 and 0.25 <= width <= 0.36 and sized.truth.bays["P"].size_m == (depth, width)
         off = perturbed_case(world, rng, kinds["map off"])
-        gap = np.hypot(*np.subtract(off.truth.bays["P"].center, off.map.bays["P"].center))
+        gap = np.hypot(*np.subtract(off.truth.bays["P"].center_W, off.map.bays["P"].center_W))
         assert gap <= 0.12 + 0.03 * math.sqrt(2)
         moved = perturbed_case(world, rng, kinds["start moved"])
         assert np.all(np.abs(np.subtract(moved.map.start, world.start)) <= (0.10, 0.10, math.radians(15.0)))
@@ -232,11 +232,11 @@ def _case(world, **changes) -> Case:
 def test_case_problem_finds_what_makes_a_case_infeasible(world):
     bay = world.bays["P"]
     assert case_problem(Case("nominal", world, world)) is None
-    narrow = _case(world, bays={"P": replace(bay, size=(0.30, 0.24))})
+    narrow = _case(world, bays={"P": replace(bay, size_m=(0.30, 0.24))})
     assert "less than 2 cm a side" in case_problem(narrow)
-    shallow = _case(world, bays={"P": replace(bay, size=(0.18, 0.30))})
+    shallow = _case(world, bays={"P": replace(bay, size_m=(0.18, 0.30))})
     assert "less than 2 cm a side" in case_problem(shallow)
-    outside = _case(world, bays={"P": replace(bay, center=(2.9, 0.95))})
+    outside = _case(world, bays={"P": replace(bay, center_W=(2.9, 0.95))})
     assert case_problem(outside) == "the bay reaches outside the arena"
     post_in_bay = _case(world, circles=world.circles + (Circle((2.7, 0.95), 0.03),))
     assert case_problem(post_in_bay) == "an obstacle or wall reaches into the bay"
@@ -257,14 +257,14 @@ def test_feasible_case_redraws_until_the_case_is_feasible(world):
     for _ in range(8):
         case, redrawn = feasible_case(world, rng, too_wide)
         redraws.append(redrawn)
-        assert case_problem(case) is None and case.truth.bays["P"].size[1] >= 0.25
+        assert case_problem(case) is None and case.truth.bays["P"].size_m[1] >= 0.25
     assert sum(redraws) > 0  # half the widths drawn are infeasible
 
 
 # ----- how BayParker fails: never blind, always with an event ------------------------------------------
 def test_a_bay_outside_every_search_window_ends_with_no_fix_and_no_collision(world):
     bay = world.bays["P"]
-    wrong_map = replace(world, bays={"P": replace(bay, center=(bay.center[0], bay.center[1] - 0.45))})
+    wrong_map = replace(world, bays={"P": replace(bay, center_W=(bay.center_W[0], bay.center_W[1] - 0.45))})
     trace, outcome, parker = run_parking("bay", world, seed=0, nominal=wrong_map)
     (event,) = trace.events_of("no fix")
     assert "no bay of 0.30 m x 0.30 m" in event.detail["reason"]
@@ -282,10 +282,10 @@ def test_a_walled_off_bay_ends_with_no_path_and_no_collision(world):
 
 def test_the_footprint_parks_in_a_bay_only_20_cm_deep(world):
     bay = world.bays["P"]
-    shallow = replace(world, bays={"P": replace(bay, size=(0.20, 0.30))})
+    shallow = replace(world, bays={"P": replace(bay, size_m=(0.20, 0.30))})
     trace, outcome, parker = run_parking("bay", shallow, seed=0)
     assert outcome.success, outcome.row()
-    corners_B = robot_to_world(BURGER.footprint, trace.truth[-1])[:, 0] - bay.center[0]
+    corners_B = robot_to_world(BURGER.footprint, trace.truth[-1])[:, 0] - bay.center_W[0]
     assert corners_B.min() > -0.10 and corners_B.max() < 0.10  # both ends inside: 27 mm to spare at each
     assert outcome.position_error_m < 0.01
 

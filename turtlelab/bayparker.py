@@ -172,7 +172,7 @@ class BayFixes:
 
     def __init__(self, guess_W, size_m, tuning: BayParkerTuning, lidar: LidarSpec):
         self.guess = pose_array("bay_guess_W", guess_W)
-        self.size = size_m
+        self.bay_size_m = size_m
         self.tuning, self.lidar = tuning, lidar
         self.estimate = self.guess.copy()
         self.poses = np.zeros((0, 3))  # the fixes kept, (k, 3)
@@ -191,10 +191,10 @@ class BayFixes:
         gate = max(tu.fix_gate_min_m, 3.0 * float(self.lidar.range_sigma_m(range_m)))
         fix = None
         if self.agreeing >= 2 and not wide:  # track: refine the estimate
-            fix = locate_bay(points_W, self.estimate, self.size, window_m=tu.track_window_m, window_rad=tu.track_window_rad, gate_m=gate, coarse=False, both_sides=True)
+            fix = locate_bay(points_W, self.estimate, self.bay_size_m, window_m=tu.track_window_m, window_rad=tu.track_window_rad, gate_m=gate, coarse=False, both_sides=True)
         window_m, window_rad = (tu.wide_window_m, tu.wide_window_rad) if wide else (tu.search_window_m, tu.search_window_rad)
         if fix is None:  # search around the map's bay
-            fix = locate_bay(points_W, self.guess, self.size, window_m=window_m, window_rad=window_rad, gate_m=gate, both_sides=True)
+            fix = locate_bay(points_W, self.guess, self.bay_size_m, window_m=window_m, window_rad=window_rad, gate_m=gate, both_sides=True)
         if fix is not None:  # the refinement may wander off: a fit outside the window is no fix
             off = relative_pose(self.guess, fix.pose)
             if np.hypot(off[0], off[1]) > math.sqrt(2.0) * window_m + gate or abs(off[2]) > window_rad + 0.05:
@@ -272,7 +272,7 @@ class BayParker:
         tuning: BayParkerTuning = BayParkerTuning(),
     ):
         self.bay_guess = pose_array("bay_guess_W", bay_guess_W)
-        self.size = check_size(bay_size_m)
+        self.bay_size_m = check_size(bay_size_m)
         self.spec = instance_of("spec", spec, RobotSpec, "turtlelab.RobotSpec")
         self.lidar = instance_of("lidar", lidar, LidarSpec, "turtlelab.LidarSpec")
         self.limits = instance_of("limits", limits, Limits, "turtlelab.Limits")
@@ -280,7 +280,7 @@ class BayParker:
         tu = self.tuning
         self.history = PoseHistory()
         self.map = PointMap(tu.map_cell_m, tu.map_memory_s)
-        self.fixes = BayFixes(self.bay_guess, self.size, tu, self.lidar)
+        self.fixes = BayFixes(self.bay_guess, self.bay_size_m, tu, self.lidar)
         self.path: np.ndarray | None = None
         self.plan_error = ""  # why the last plan failed, if it did
         self.phases: list[tuple[float, str]] = []
@@ -321,7 +321,7 @@ class BayParker:
     def predock_pose(self, gap_m: float | None = None) -> np.ndarray:
         """(3,) facing the bay with the robot's front ``gap_m`` before the entrance."""
         gap_m = self._goal_gap_m if gap_m is None else gap_m
-        return compose(self.bay, [-(0.5 * self.size[0] + gap_m + self._front_m), 0.0, 0.0])
+        return compose(self.bay, [-(0.5 * self.bay_size_m[0] + gap_m + self._front_m), 0.0, 0.0])
 
     @property
     def required_clearance_m(self) -> float:
@@ -454,7 +454,7 @@ class BayParker:
                 return self._fail(
                     obs,
                     "no fix",
-                    reason=f"no bay of {self.size[0]:.2f} m x {self.size[1]:.2f} m within {tu.wide_window_m:.2f} m and "
+                    reason=f"no bay of {self.bay_size_m[0]:.2f} m x {self.bay_size_m[1]:.2f} m within {tu.wide_window_m:.2f} m and "
                     f"{tu.wide_window_rad:.2f} rad of the map's, {self.fixes.agreeing} agreeing fixes of {tu.fixes_to_dock} needed",
                     fixes=len(self.fixes.history),
                 )

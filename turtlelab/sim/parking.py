@@ -148,7 +148,7 @@ def judge_parking(
         parked=footprint_in_bay(target, final, spec),
         collided=trace.collided,
         heading_error_rad=wrap_angle(final[2] - target.heading_rad),
-        position_error_m=float(np.hypot(*(robot_to_world(footprint_centre_R(spec), final) - np.asarray(target.center)))),
+        position_error_m=float(np.hypot(*(robot_to_world(footprint_centre_R(spec), final) - np.asarray(target.center_W)))),
         min_clearance_m=float(clearance),
         max_divergence_m=divergence,
         duration_s=trace.duration_s,
@@ -165,7 +165,7 @@ def make_parker(method: str, nominal: World, *, bay: str = "P", box: SearchBox =
         rule = "proportional" if method == "report-proportional" else "constant"
         return ReportParker(report_path(nominal.start_pose, target.pose), box=box, rule=rule)
     if method == "bay":
-        return BayParker(target.pose, target.size)
+        return BayParker(target.pose, target.size_m)
     raise unknown_name_error("parking method", method, METHODS)
 
 
@@ -277,11 +277,11 @@ def _mirrored(world: World) -> World:
     def flip(point):
         return (point[0], height - point[1])
 
-    walls = tuple(Wall(flip(w.start), flip(w.end)) for w in world.walls)
-    boxes = tuple(replace(b, center=flip(b.center), heading_rad=-b.heading_rad) for b in world.boxes)
-    circles = tuple(replace(c, center=flip(c.center)) for c in world.circles)
-    goals = {k: replace(g, position=flip(g.position), heading_rad=None if g.heading_rad is None else -g.heading_rad) for k, g in world.goals.items()}
-    bays = {k: replace(b, center=flip(b.center), heading_rad=-b.heading_rad) for k, b in world.bays.items()}
+    walls = tuple(Wall(flip(w.start_W), flip(w.end_W)) for w in world.walls)
+    boxes = tuple(replace(b, center_W=flip(b.center_W), heading_rad=-b.heading_rad) for b in world.boxes)
+    circles = tuple(replace(c, center_W=flip(c.center_W)) for c in world.circles)
+    goals = {k: replace(g, position_W=flip(g.position_W), heading_rad=None if g.heading_rad is None else -g.heading_rad) for k, g in world.goals.items()}
+    bays = {k: replace(b, center_W=flip(b.center_W), heading_rad=-b.heading_rad) for k, b in world.bays.items()}
     x, y, theta = world.start
     return replace(world, walls=walls, boxes=boxes, circles=circles, goals=goals, bays=bays, start=(x, height - y, -theta))
 
@@ -301,17 +301,17 @@ def perturbed_case(world: World, rng: np.random.Generator, kind: Perturbation = 
     course = _mirrored(world) if mirror else world
     target = course.bays[bay]
     if kind.bay_shift_m:
-        target = replace(target, center=moved(target.center, kind.bay_shift_m))
+        target = replace(target, center_W=moved(target.center_W, kind.bay_shift_m))
     if kind.bay_turn_rad:
         target = replace(target, heading_rad=wrap_angle(target.heading_rad + rng.uniform(-kind.bay_turn_rad, kind.bay_turn_rad)))
     if kind.bay_depth_m is not None or kind.bay_width_m is not None:
-        depth = rng.uniform(*kind.bay_depth_m) if kind.bay_depth_m is not None else target.size[0]
-        width = rng.uniform(*kind.bay_width_m) if kind.bay_width_m is not None else target.size[1]
-        target = replace(target, size=(float(depth), float(width)))
+        depth = rng.uniform(*kind.bay_depth_m) if kind.bay_depth_m is not None else target.size_m[0]
+        width = rng.uniform(*kind.bay_width_m) if kind.bay_width_m is not None else target.size_m[1]
+        target = replace(target, size_m=(float(depth), float(width)))
     boxes, circles = course.boxes, course.circles
     if kind.obstacle_shift_m:
-        boxes = tuple(replace(b, center=moved(b.center, kind.obstacle_shift_m)) for b in boxes)
-        circles = tuple(replace(c, center=moved(c.center, kind.obstacle_shift_m)) for c in circles)
+        boxes = tuple(replace(b, center_W=moved(b.center_W, kind.obstacle_shift_m)) for b in boxes)
+        circles = tuple(replace(c, center_W=moved(c.center_W, kind.obstacle_shift_m)) for c in circles)
     start = course.start
     if kind.start_shift_m or kind.start_turn_rad:
         x, y = moved(start[:2], kind.start_shift_m)
@@ -319,13 +319,13 @@ def perturbed_case(world: World, rng: np.random.Generator, kind: Perturbation = 
     course = replace(course, boxes=boxes, circles=circles, bays={**course.bays, bay: target}, start=start, name=f"{world.name} ({kind.name})")
 
     # the truth: the course as the robot finds it
-    boxes = tuple(replace(b, center=moved(b.center, kind.jitter_m)) for b in course.boxes)
-    circles = tuple(replace(c, center=moved(c.center, kind.jitter_m)) for c in course.circles)
-    center = moved(target.center, kind.jitter_m)
+    boxes = tuple(replace(b, center_W=moved(b.center_W, kind.jitter_m)) for b in course.boxes)
+    circles = tuple(replace(c, center_W=moved(c.center_W, kind.jitter_m)) for c in course.circles)
+    center = moved(target.center_W, kind.jitter_m)
     if kind.map_bay_off_m:
         off_m, direction = kind.map_bay_off_m * math.sqrt(rng.uniform()), rng.uniform(-math.pi, math.pi)
         center = (center[0] + off_m * math.cos(direction), center[1] + off_m * math.sin(direction))
-    truth = replace(course, boxes=boxes, circles=circles, bays={**course.bays, bay: replace(target, center=center)}, name=f"{course.name} (truth)")
+    truth = replace(course, boxes=boxes, circles=circles, bays={**course.bays, bay: replace(target, center_W=center)}, name=f"{course.name} (truth)")
     return Case(kind.name, course, truth)
 
 
@@ -363,7 +363,7 @@ def case_problem(case: Case, *, bay: str = "P", spec: RobotSpec = BURGER, cell_m
     world = case.truth
     target = world.bays[bay]
     x_min, y_min, x_max, y_max = footprint_rectangle(spec)
-    depth, width = target.size
+    depth, width = target.size_m
     need_depth, need_width = x_max - x_min + 2 * BAY_SIDE_ROOM_M, y_max - y_min + 2 * BAY_SIDE_ROOM_M
     if depth < need_depth - 1e-9 or width < need_width - 1e-9:
         return f"the bay ({depth:.3f} m x {width:.3f} m) leaves the footprint less than {100 * BAY_SIDE_ROOM_M:.0f} cm a side (needs {need_depth:.3f} m x {need_width:.3f} m)"
