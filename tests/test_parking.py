@@ -183,7 +183,7 @@ def test_bay_fixes_drop_a_far_fix_that_disagrees_with_near_ones():
     np.testing.assert_allclose(fixes.estimate, truth + [0.05, 0.0, 0.0])  # one fix alone does not move it
     for t, offset in ((1.0, [0.004, -0.002, 0.003]), (1.2, [-0.003, 0.001, -0.002]), (1.4, [0.001, 0.002, 0.0])):
         fixes.add(t, truth + offset, range_m=0.45)
-    assert fixes.agreeing == 3 and fixes.dropped >= 1
+    assert fixes.agreeing == 3 and not np.any(np.all(np.isclose(fixes.poses, truth + [0.11, 0.0, 0.1]), axis=1))
     np.testing.assert_allclose(fixes.estimate, truth, atol=0.004)
 
 
@@ -297,3 +297,17 @@ def test_bay_parker_parks_in_95_percent_of_200_widened_cases_without_a_collision
     assert row["cases"] == 207 and row["collisions"] == 0, result.by_kind()
     assert result.success_rate("bay") >= 0.95, result.by_kind()
     assert all(r["failure"] for r in result.rows if not r["success"])  # every failure says why
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        ({"cruise_mps": 0.0}, r"cruise_mps must be > 0, got 0.0"),
+        ({"map_memory_s": math.nan}, r"map_memory_s must be a finite number, got nan"),
+        ({"fixes_to_dock": 0}, r"fixes_to_dock must be an integer >= 1, got 0"),
+        ({"predock_gaps_m": ()}, r"predock_gaps_m must be a non-empty tuple of gaps > 0 \[m\], got \(\)"),
+    ],
+)
+def test_bad_tuning_fails_at_once(changes, message):
+    with pytest.raises(ConfigError, match=f"^{message}$"):
+        BayParkerTuning(**changes)

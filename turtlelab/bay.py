@@ -64,6 +64,17 @@ def _wall_distances(qx, qy, half_depth_m: float, half_width_m: float) -> np.ndar
     return np.stack([back, left, right], axis=-1)
 
 
+def _nearest_wall(qx, qy, half_depth_m: float, half_width_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """(distance to the nearest wall, its index) of each bay-frame point: ``_wall_distances``
+    without the stacked array, for the fit's inner loop."""
+    over_x = np.maximum(np.abs(qx) - half_depth_m, 0.0)
+    back = np.hypot(qx - half_depth_m, np.maximum(np.abs(qy) - half_width_m, 0.0))
+    # the nearer side wall is the one on the point's side: |qy - w/2| vs |qy + w/2|
+    side = np.hypot(np.abs(qy) - half_width_m, over_x)
+    wall = np.where(back <= side, _BACK, np.where(qy >= 0.0, _LEFT, _RIGHT))
+    return np.minimum(back, side), wall
+
+
 def _to_bay(points, poses):
     """Points (n, 2) into the frames of poses (..., 3): q = R(theta)^T (p - t), as qx, qy of shape (..., n)."""
     poses = np.asarray(poses, dtype=float)
@@ -145,16 +156,15 @@ def locate_bay(
         return None
     half_depth, half_width = 0.5 * depth, 0.5 * width
     qx, qy = _to_bay(points, guess)
-    points = points[_wall_distances(qx, qy, half_depth, half_width).min(axis=-1) <= window_m + 2.0 * gate_m]
+    points = points[_nearest_wall(qx, qy, half_depth, half_width)[0] <= window_m + 2.0 * gate_m]
     if len(points) < 2 * min_points:
         return None
 
     pose = _best_hypothesis(points, _hypotheses(guess, window_m, window_rad, 1.5 * gate_m, 0.05), size, 2.0 * gate_m) if coarse else guess.copy()
     for _ in range(iterations):
         qx, qy = _to_bay(points, pose)
-        distances = _wall_distances(qx, qy, half_depth, half_width)
-        wall = np.argmin(distances, axis=1)
-        inlier = distances[np.arange(len(points)), wall] <= 2.0 * gate_m
+        residual, wall = _nearest_wall(qx, qy, half_depth, half_width)
+        inlier = residual <= 2.0 * gate_m
         if np.count_nonzero(inlier) < 3:
             return None
         qx, qy, wall = qx[inlier], qy[inlier], wall[inlier]
@@ -173,11 +183,12 @@ def locate_bay(
         if np.max(np.abs(delta)) < 1e-4:
             break
     qx, qy = _to_bay(points, pose)
-    distances = _wall_distances(qx, qy, half_depth, half_width)
-    wall = np.argmin(distances, axis=1)
-    residual = distances[np.arange(len(points)), wall]
+    residual, wall = _nearest_wall(qx, qy, half_depth, half_width)
+    # support counts away from the corners only: a point near a corner is near two walls, and a
+    # wall elsewhere meeting a side wall would pass for the other side
+    along_wall = np.where(wall == _BACK, np.abs(qy) <= half_width - gate_m, np.abs(qx) <= half_depth - gate_m)
     inlier = residual <= gate_m
-    counts = tuple(int(np.count_nonzero(inlier & (wall == k))) for k in (_BACK, _LEFT, _RIGHT))
+    counts = tuple(int(np.count_nonzero(inlier & along_wall & (wall == k))) for k in (_BACK, _LEFT, _RIGHT))
     sides = min(counts[1], counts[2]) if both_sides else max(counts[1], counts[2])
     if counts[0] < min_points or sides < min_points:
         return None

@@ -35,14 +35,15 @@ from __future__ import annotations
 import math
 from bisect import bisect_right
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from enum import Enum
 
 import numpy as np
 
-from ._validate import instance_of, pose_array
+from ._validate import instance_of, pose_array, positive_float
 from .bay import check_size, locate_bay
 from .control import Gains, move_to
+from .errors import ConfigError
 from .frames import compose, interpolate_pose, relative_pose, wrap_angle
 from .gridplan import ClearanceGrid, NoPathError, plan_path
 from .spec import BURGER, LAB_LIMITS, LDS01, LidarSpec, Limits, RobotSpec
@@ -78,7 +79,9 @@ class BayParkerTuning:
     margin_m: float = 0.03  # clearance beyond the footprint's turning circle on the approach
     min_margin_m: float = 0.005  # where the robot stands, never plan with less than this
     grid_pad_m: float = 0.3  # the grid reaches this far beyond the map's points
-    predock_gaps_m: tuple[float, ...] = (0.20, 0.15, 0.26, 0.10)  # robot front to entrance, first that has room
+    # robot front to entrance, the first that has room on the map; the far ones are viewpoints:
+    # from straight in front, all three walls show and the fixes can correct the map
+    predock_gaps_m: tuple[float, ...] = (0.20, 0.15, 0.26, 0.10, 0.40, 0.60)
     replan_period_s: float = 2.0
     replan_goal_shift_m: float = 0.02  # replan when the pre-dock pose moved this much
     give_up_s: float = 15.0  # no safe path on the map for this long: "no path"
@@ -98,6 +101,21 @@ class BayParkerTuning:
     dock_lookahead_m: float = 0.10  # steer to the centre line this far ahead
     dock_heading_gain_per_s: float = 3.0
     parked_tolerance_m: float = 0.003  # docking ends this close to the parked pose, along the bay
+
+    def __post_init__(self):
+        # every number is > 0 (a count an integer >= 1), so a typo fails here and not mid-run
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, Gains):
+                continue
+            if f.name == "predock_gaps_m":
+                if not (isinstance(value, tuple) and value and all(positive_float(f"{f.name}[{i}]", v) for i, v in enumerate(value))):
+                    raise ConfigError(f"predock_gaps_m must be a non-empty tuple of gaps > 0 [m], got {value!r}")
+            elif isinstance(f.default, int):
+                if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
+                    raise ConfigError(f"{f.name} must be an integer >= 1, got {value!r}")
+            else:
+                object.__setattr__(self, f.name, positive_float(f.name, value))
 
 
 class Phase(Enum):
@@ -165,8 +183,8 @@ class BayFixes:
     """The bay's pose fused from fits in successive scans.
 
     guess_W: where the map says the bay is. ``estimate`` is the weighted mean of the largest
-    group of fixes that agree with each other (within ``fix_agree_m`` / ``fix_agree_rad``); a
-    fix outside that group is dropped. A fix from range r weighs 1 / max(r, near)^2. One fix
+    group among the latest ``fixes_kept`` fixes that agree with each other (within
+    ``fix_agree_m`` / ``fix_agree_rad``); a fix outside that group is dropped. A fix from range r weighs 1 / max(r, near)^2. One fix
     alone does not move the estimate from the map's bay: it takes two that agree.
     """
 
@@ -175,9 +193,10 @@ class BayFixes:
         self.bay_size_m = size_m
         self.tuning, self.lidar = tuning, lidar
         self.estimate = self.guess.copy()
-        self.poses = np.zeros((0, 3))  # the fixes kept, (k, 3)
+        self._recent, self._recent_weights = np.zeros((0, 3)), np.zeros(0)  # the latest fixes and their weights
+        self.poses = np.zeros((0, 3))  # those of them that agree: the estimate's (k, 3)
         self.weights = np.zeros(0)
-        self.dropped = 0  # fixes that disagreed with the others
+        self.dropped = 0  # fixes left out of the estimate when they came: they disagreed with the others
         self.history: list[tuple[float, np.ndarray]] = []  # (t_s, pose) of every fix taken
 
     @property
@@ -203,22 +222,24 @@ class BayFixes:
 
     def forget(self) -> None:
         """Drop every fix: the estimate goes back to the map's bay."""
+        self._recent, self._recent_weights = np.zeros((0, 3)), np.zeros(0)
         self.poses, self.weights = np.zeros((0, 3)), np.zeros(0)
         self.estimate = self.guess.copy()
 
     def add(self, t_s: float, pose, range_m: float) -> None:
-        """Add a fix taken from ``range_m`` and fuse the kept ones."""
+        """Add a fix taken from ``range_m`` and fuse the latest ``fixes_kept``."""
         tu = self.tuning
         self.history.append((t_s, pose.copy()))
-        poses = np.vstack([self.poses, pose])[-tu.fixes_kept :]
-        weights = np.append(self.weights, 1.0 / max(range_m, tu.fix_near_range_m) ** 2)[-tu.fixes_kept :]
+        # the latest fixes, agreeing or not: a group that formed early can be outvoted by a later one
+        poses = self._recent = np.vstack([self._recent, pose])[-tu.fixes_kept :]
+        weights = self._recent_weights = np.append(self._recent_weights, 1.0 / max(range_m, tu.fix_near_range_m) ** 2)[-tu.fixes_kept :]
         # agree[i, j]: fixes i and j within the agreement bounds of each other
         d_xy = np.hypot(*(poses[:, None, :2] - poses[None, :, :2]).transpose(2, 0, 1))
         d_theta = np.abs(wrap_angle(poses[:, None, 2] - poses[None, :, 2]))
         agree = (d_xy <= tu.fix_agree_m) & (d_theta <= tu.fix_agree_rad)
         support = agree.astype(float) @ weights
         group = agree[int(np.argmax(support))]
-        self.dropped += int(np.count_nonzero(~group))
+        self.dropped += int(not group[-1])
         self.poses, self.weights = poses[group], weights[group]
         if len(self.poses) < 2:
             return
@@ -297,6 +318,7 @@ class BayParker:
         self._blocked_since: float | None = None
         self._phase_t = 0.0
         self._searched = 0
+        self._viewed = False
         self._phase = Phase.LOOK
         self._enter(Phase.LOOK, 0.0)
         self._handlers = {
@@ -345,8 +367,9 @@ class BayParker:
             self.map.add(points[near], obs.t_s)
         self._scans += 1
         range_m = float(np.hypot(*(self.bay[:2] - pose[:2])))
-        # on the way, a fit from every other scan is enough; in front of the bay and in it, every one
-        every_other = self._phase is Phase.DRIVE and self.fixes.agreeing >= tu.fixes_to_dock
+        # on the way and in the bay, once the fixes agree, a fit from every other scan is enough
+        # (odometry barely drifts in 0.4 s); standing in front of the bay, every one
+        every_other = self._phase in (Phase.DRIVE, Phase.DOCK) and self.fixes.agreeing >= tu.fixes_to_dock
         if (range_m < tu.fix_range_m or wide) and not (every_other and self._scans % 2):
             fix = self.fixes.fit(points, range_m, wide=wide)
             if fix is not None:
@@ -435,6 +458,11 @@ class BayParker:
             return self._turn_to(self.bay[2], pose)
         if obs.t_s - self._phase_t < tu.look_revolutions * self.lidar.period_s - 1e-9:
             return 0.0, 0.0
+        if self._goal_gap_m > max(tu.predock_gaps_m[:4]) and self.fixes.agreeing >= tu.fixes_to_dock and not self._viewed:
+            self._viewed = True  # seen from a viewpoint: now plan to the nearer pre-dock pose
+            self._enter(Phase.DRIVE, obs.t_s)
+            self._plan(pose, obs.t_s)
+            return _NEXT
         if self.fixes.agreeing < tu.fixes_to_dock:
             self._enter(Phase.SEARCH, obs.t_s)
             self._searched = 0
