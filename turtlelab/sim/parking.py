@@ -10,8 +10,12 @@ Also reported: the smallest gap between the footprint and anything over the run
 (``footprint_clearance_m``), the final position error, the divergence from the desired path
 (the report's method) and the run's duration.
 
-A sweep moves the bay and the obstacles by a few centimetres and changes the noise seed,
-case by case. Cases are independent, so they run in parallel processes when ``workers`` > 1.
+A sweep draws a case per index and changes the noise seed: by default (``NARROW``, lab 06)
+the bay and the obstacles off the map by a few centimetres; ``perturbation="wide"`` (``WIDE``)
+varies the course as real ones vary (bay moved, turned, resized; obstacles and start moved;
+the course mirrored; the map's bay off by 12 cm). Every case is checked first
+(``case_problem``: the footprint fits the bay with 2 cm a side, a corridor leads to it) and
+drawn again if it cannot be parked in. A failed park says why (``ParkingOutcome.failure``). Cases are independent, so they run in parallel processes when ``workers`` > 1.
 """
 
 from __future__ import annotations
