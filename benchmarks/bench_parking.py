@@ -95,7 +95,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--against", default="main", help="the git revision to compare with (default: main)")
     parser.add_argument("--rounds", type=int, default=9, help="samples of each single case")
-    parser.add_argument("--sweep-rounds", type=int, default=1, help="samples of the 50-case sweep")
+    parser.add_argument("--sweep-rounds", type=int, default=1, help="samples of the 50-case sweep (0: none)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
         workers = {args.against: Worker(export(args.against, Path(folder))), "this checkout": Worker(ROOT)}
@@ -109,9 +109,11 @@ def main() -> None:
                     print(f"{name:>16}: {case}, {info['simulated_s']:.1f} s simulated")
             results = {}
             for case, rounds in (("bay case", args.rounds), ("report case", args.rounds), ("sweep", args.sweep_rounds)):
-                results[case] = timed(workers, case, rounds)
+                if rounds:
+                    results[case] = timed(workers, case, rounds)
             for name, worker in workers.items():
-                print(f"{name:>16}: 50-case sweep success rates {worker.run('sweep')[1]}")
+                if args.sweep_rounds:
+                    print(f"{name:>16}: 50-case sweep success rates {worker.run('sweep')[1]}")
         finally:
             for worker in workers.values():
                 worker.close()
