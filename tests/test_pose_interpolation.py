@@ -155,6 +155,6 @@ def test_bay_parker_places_a_scan_at_the_pose_it_was_taken_from():
         obs = SimpleNamespace(t_s=t, pose=pose, scan=scan, odometry=Odometry(t, pose, 0.0, 0.0))
         assert parker(obs) == (0.0, 0.0)  # still looking
     # placed at pose_then the scan shows the bay where it is; at pose_now it would be 7 cm and 5 degrees off
-    assert len(parker.fixes) == 1
-    np.testing.assert_allclose(parker.fixes[0][1], bay.pose, atol=2e-3)
+    assert len(parker.fixes.history) == 1
+    np.testing.assert_allclose(parker.fixes.history[0][1], bay.pose, atol=2e-3)
     np.testing.assert_allclose(parker.odometry_history.at(0.05), piecewise_oracle([0.0, 0.1], [pose_then, pose_now], 0.05), atol=1e-12)

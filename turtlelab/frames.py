@@ -11,6 +11,7 @@ Names say their frame and unit: a point or an offset carries its frame and is in
 
 from __future__ import annotations
 
+from bisect import bisect_right
 from collections import deque
 
 import numpy as np
@@ -148,5 +149,11 @@ class PoseHistory:
         return self._times_s[0] if self._times_s else float("inf")
 
     def at(self, t_s: float) -> np.ndarray:
-        """(3,) the pose at ``t_s`` [s], interpolated between the poses kept."""
-        return interpolate_pose(self._times_s, self._poses_WR, t_s)
+        """(3,) the pose at ``t_s`` [s], interpolated between the two poses kept around it."""
+        if not self._times_s:
+            raise ConfigError(f"no pose recorded yet to read the pose at t_s = {t_s!r} from")
+        i = bisect_right(self._times_s, t_s)  # the first pose after t_s
+        if i == len(self._times_s):
+            return self._poses_WR[-1].copy()  # at or after the newest pose
+        lo, hi = max(i - 1, 0), i + 1
+        return interpolate_pose([self._times_s[k] for k in range(lo, hi)], [self._poses_WR[k] for k in range(lo, hi)], t_s)

@@ -66,13 +66,14 @@ def test_time_and_sleep_follow_clock(make_robot):
 
 
 def test_the_deadman_fires_after_its_seconds_of_the_robots_time(make_robot):
-    robot = make_robot(FakeLink(clock_rate=RATE))
+    link = FakeLink(clock_rate=RATE)
+    robot = make_robot(link)
     robot.drive(0.1, 0.0)
     t_robot = robot.time()
     wall_s, event = wait_for_event(robot, "deadman")
     assert 0.5 <= event.stamp_s - t_robot < 0.5 + 0.15  # 0.5 s of the robot's time, within a keep-alive period
     assert 0.5 / RATE * 0.8 < wall_s < 0.5 / RATE + 0.1  # about 0.125 s of wall time, far below the wall deadman's 0.5 s
-    assert robot._link.last_sent == (0.0, 0.0)
+    assert link.last_sent == (0.0, 0.0)  # what went out to the robot
 
 
 def test_sleeping_holds_the_command_for_its_whole_time_in_the_robots_time(make_robot):
