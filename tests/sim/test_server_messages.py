@@ -121,8 +121,13 @@ def test_every_topic_matches_the_official_definition(profile):
 def test_hand_written_definitions_match_the_official_ones(profile):
     """The server's own definitions (used to check what clients publish) agree with the typestore."""
     store = typestore(profile)
+    # /rosout's type is the distribution's own; Noetic's store lacks tf2_msgs (the server registers its one-line .msg)
+    elsewhere = {"rcl_interfaces/Log", "tf2_msgs/TFMessage"} if profile == "noetic" else {"rosgraph_msgs/Log"}
     for short in MESSAGES:
         package, name = short.split("/")
+        if short in elsewhere:
+            assert f"{package}/msg/{name}" not in store.fielddefs, f"{short} is in the {profile} store after all: check it"
+            continue
         check_shape(default_message(short, PROFILES[profile]), f"{package}/msg/{name}", store, profile == "noetic", short)
 
 

@@ -511,7 +511,7 @@ def test_inf_for_gazebo_like_scans_is_null_too(serve, client, tmp_path):
         ('{"op": "subscribe"}', "subscribe: Expected a topic field but none was found."),
         ('{"op": "subscribe", "topic": 5}', "subscribe: Expected field topic to be one of (str)"),
         ('{"op": "subscribe", "topic": "/odom", "throttle_rate": "fast"}', "Expected field throttle_rate to be one of (int)"),
-        ('{"op": "subscribe", "topic": "/odom", "compression": "cbor"}', "compression 'cbor' is not supported"),
+        ('{"op": "subscribe", "topic": "/odom", "compression": "png"}', "compression 'png' is not supported"),
         (b"\xff\xfe\x00", "binary frame"),
     ],
 )

@@ -34,6 +34,9 @@ __all__ = [
     "jsonable",
     "float32",
     "float32_list",
+    "field_types",
+    "rosout_type",
+    "log_level",
 ]
 
 # ----- definitions: (field, type); "T[]" a sequence, "T[n]" a fixed array, "time" builtin time -----
@@ -85,6 +88,29 @@ MESSAGES: dict[str, tuple[tuple[str, str], ...]] = {
         ("velocity", "float64[]"),
         ("effort", "float64[]"),
     ),
+    "geometry_msgs/Transform": (("translation", "geometry_msgs/Vector3"), ("rotation", "geometry_msgs/Quaternion")),
+    "geometry_msgs/TransformStamped": (("header", "std_msgs/Header"), ("child_frame_id", "string"), ("transform", "geometry_msgs/Transform")),
+    "tf2_msgs/TFMessage": (("transforms", "geometry_msgs/TransformStamped[]"),),
+    # /rosout: ROS 1's log message, and ROS 2's (see rosout_type)
+    "rosgraph_msgs/Log": (
+        ("header", "std_msgs/Header"),
+        ("level", "byte"),
+        ("name", "string"),
+        ("msg", "string"),
+        ("file", "string"),
+        ("function", "string"),
+        ("line", "uint32"),
+        ("topics", "string[]"),
+    ),
+    "rcl_interfaces/Log": (
+        ("stamp", "time"),
+        ("level", "uint8"),
+        ("name", "string"),
+        ("msg", "string"),
+        ("file", "string"),
+        ("function", "string"),
+        ("line", "uint32"),
+    ),
     "sensor_msgs/BatteryState": (
         ("header", "std_msgs/Header"),
         ("voltage", "float32"),
@@ -114,7 +140,23 @@ SERVICES: dict[str, tuple[tuple[tuple[str, str], ...], tuple[tuple[str, str], ..
     "rosapi/TopicType": ((("topic", "string"),), (("type", "string"),)),
     "rosapi/Services": ((), (("services", "string[]"),)),
     "rosapi/ServiceType": ((("service", "string"),), (("type", "string"),)),
+    "rosapi/TopicsAndRawTypes": ((), (("topics", "string[]"), ("types", "string[]"), ("typedefs_full_text", "string[]"))),
+    "rosapi/Nodes": ((), (("nodes", "string[]"),)),
+    "rosapi/NodeDetails": ((("node", "string"),), (("subscribing", "string[]"), ("publishing", "string[]"), ("services", "string[]"))),
 }
+
+# a log record's level on /rosout: ROS 1 (rosgraph_msgs/Log) counts in powers of two, ROS 2 in tens
+_LOG_LEVELS = {1: {"DEBUG": 1, "INFO": 2, "WARN": 4, "ERROR": 8, "FATAL": 16}, 2: {"DEBUG": 10, "INFO": 20, "WARN": 30, "ERROR": 40, "FATAL": 50}}
+
+
+def rosout_type(profile: Profile) -> str:
+    """The type of /rosout: rosgraph_msgs/Log on ROS 1, rcl_interfaces/Log on ROS 2 (how Foxglove tells them apart)."""
+    return "rosgraph_msgs/Log" if profile.ros_version == 1 else "rcl_interfaces/Log"
+
+
+def log_level(name: str, profile: Profile) -> int:
+    """The /rosout level of "DEBUG", "INFO", "WARN", "ERROR" or "FATAL" on ``profile``."""
+    return _LOG_LEVELS[profile.ros_version][name]
 
 _INTS = {"int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64", "byte", "char", "octet"}
 _FLOATS = {"float32", "float64"}
@@ -126,6 +168,11 @@ def _fields(type_name: str, profile: Profile) -> tuple[tuple[str, str], ...]:
     if type_name == "std_msgs/Header" and profile.ros_version == 1:
         fields = (("seq", "uint32"),) + fields
     return fields
+
+
+def field_types(type_name: str, profile: Profile) -> tuple[tuple[str, str], ...]:
+    """The (field, type) pairs of ``type_name`` on ``profile`` (ROS 1's Header has ``seq`` first)."""
+    return _fields(type_name, profile)
 
 
 def _split_array(field_type: str) -> tuple[str, int | None] | None:
