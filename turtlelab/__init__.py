@@ -16,6 +16,7 @@ from __future__ import annotations
 import importlib
 
 from .backends import connect
+from .bag import BagError, Recorder, load_bag, save_bag
 from .contract import ContractError, Event, Robot, RobotClosedError, check_robot, check_seed_determinism
 from .control import Gains, MoveToCommand, move_to, move_to_controller
 from .data import data_dir, data_path
@@ -93,6 +94,11 @@ __all__ = [
     "Trace",
     "Observation",
     "move_to_controller",
+    # recorded runs: ROS bags (rosbag2/MCAP, rosbag1)
+    "Recorder",
+    "save_bag",
+    "load_bag",
+    "BagError",
     # trajectories
     "square_waypoints",
     "polyline_waypoints",

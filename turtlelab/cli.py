@@ -1,6 +1,7 @@
 """The ``turtlelab`` command: watch a lab scenario without a browser.
 
     turtlelab demo square --out square.png      run a scenario in the simulator, write a figure
+    turtlelab demo square --bag square.mcap     ... and record the run as a ROS bag (rosbag2/MCAP; .bag: rosbag1)
     turtlelab worlds                            list the shipped worlds
     turtlelab serve --world parking             serve a world as a virtual TurtleBot3 (rosbridge, port 9090)
     turtlelab assignments make COURSE_DIR       the labs as an nbgrader course, with the student versions
@@ -45,13 +46,14 @@ def _demo_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default=None, help="figure file (.png/.pdf/.svg); default turtlelab-demo-SCENARIO.png")
     parser.add_argument("--seed", type=int, default=0, help="the simulator's seed (default 0)")
     parser.add_argument("--gif", default=None, help="also write an animated GIF of the path to this file")
+    parser.add_argument("--bag", default=None, help="also record the run as a ROS bag: .mcap (rosbag2, ROS 2) or .bag (rosbag1, Noetic)")
 
 
 @command("demo", "run a lab scenario in the simulator and write its figure", _demo_arguments)
 def _demo(args: argparse.Namespace) -> int:
     from .demo import run_demo
 
-    print(run_demo(args.scenario, args.out or f"turtlelab-demo-{args.scenario}.png", seed=args.seed, gif=args.gif))
+    print(run_demo(args.scenario, args.out or f"turtlelab-demo-{args.scenario}.png", seed=args.seed, gif=args.gif, bag=args.bag))
     return 0
 
 def _serve_arguments(parser: argparse.ArgumentParser) -> None:

@@ -18,8 +18,11 @@ SCENARIOS = ("move_to", "square")
 _GIF_FRAMES = 40
 
 
-def run_demo(scenario: str, out: str | Path, *, seed: int | None = 0, gif: str | Path | None = None) -> str:
-    """Run ``scenario`` in the simulator, save its figure to ``out`` (and a GIF to ``gif``); returns a summary."""
+def run_demo(scenario: str, out: str | Path, *, seed: int | None = 0, gif: str | Path | None = None, bag: str | Path | None = None) -> str:
+    """Run ``scenario`` in the simulator, save its figure to ``out`` (a GIF to ``gif``, the run as a ROS bag to ``bag``); returns a summary.
+
+    ``bag``: a .mcap file (rosbag2, ROS 2) or a .bag file (rosbag1, Noetic); see :mod:`turtlelab.bag`.
+    """
     from .plotting import draw_move_to, draw_square, new_figure
     from .scenarios import simulate_move_to, simulate_square
     from .trajectory import format_results
@@ -47,6 +50,10 @@ def run_demo(scenario: str, out: str | Path, *, seed: int | None = 0, gif: str |
     out.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(out, dpi=110)
     summary += f"\nwrote {out}"
+    if bag is not None:
+        from .bag import save_bag
+
+        summary += f"\nwrote {save_bag(trace, bag)} ({len(trace)} steps)"
     if gif is not None:
         if scenario == "move_to":
             write_path_gif(trace, gif, title="move_to: turn, then drive to the goal")

@@ -80,9 +80,9 @@ def yaw_quaternion(yaw_rad: float) -> dict[str, float]:
 def stamp_message(t_s: float, profile: Profile) -> dict:
     """A ROS time {sec, nanosec} (ROS 2) or {secs, nsecs} (ROS 1) for t_s >= 0 seconds."""
     sec_key, nsec_key = profile.time_keys
-    seconds = math.floor(t_s)
-    nanoseconds = min(int(round((t_s - seconds) * 1e9)), 999_999_999)
-    return {sec_key: int(seconds), nsec_key: nanoseconds}
+    # the nearest nanosecond, carried into the seconds: 16.9999999999999 s is 17 s, not 16.999999999 s
+    seconds, nanoseconds = divmod(int(round(t_s * 1e9)), 1_000_000_000)
+    return {sec_key: seconds, nsec_key: nanoseconds}
 
 
 def stamp_seconds(stamp: dict) -> float:
