@@ -216,3 +216,17 @@ def test_demo_square_writes_a_bag(tmp_path, capsys):
     trace = load_bag(bag)
     assert [k.label for k in trace.scans] == list("ABCD") and trace.world_name == "square"
     assert math.isclose(trace.duration_s, simulate_square(seed=0)[0].duration_s, abs_tol=1e-9)
+
+
+def test_the_shipped_bag_is_what_its_scenario_records(tmp_path):
+    """data/runs/square_lap.mcap is record_square_lap() with its defaults: the shipped data follows the code."""
+    from turtlelab import data_path
+    from turtlelab.scenarios import SQUARE_LAP_BAG, record_square_lap
+
+    shipped_path = data_path(*SQUARE_LAP_BAG)
+    assert shipped_path.stat().st_size < 1_000_000
+    shipped, fresh = read_bag(shipped_path), read_bag(record_square_lap(tmp_path / "lap.mcap"))
+    assert [o.stamp_s for o in shipped.odometry] == [o.stamp_s for o in fresh.odometry]
+    assert np.array_equal([o.pose for o in shipped.odometry], [o.pose for o in fresh.odometry])
+    assert np.array_equal([s.ranges_m for s in shipped.scans], [s.ranges_m for s in fresh.scans], equal_nan=True)
+    assert shipped.commands == fresh.commands and shipped.truth == fresh.truth and shipped.meta == fresh.meta

@@ -359,7 +359,7 @@ def read_bag(path) -> Recording:
         profile = profile_named("noetic" if is_ros1 else "jazzy" if canonical["/cmd_vel"].endswith("TwistStamped") else "humble")
         recording = Recording()
         last_stamp: dict[str, float] = {}
-        connections = [c for c in reader.connections if c.topic in canonical]
+        connections = [c for c in reader.connections if c.topic in canonical and c.topic != "/tf"]  # /tf repeats /odom
         for connection, bag_ns, raw in reader.messages(connections=connections):
             topic = connection.topic
             try:
@@ -429,7 +429,7 @@ class _Playback:
 
 
 def load_bag(path, *, estimator=None) -> Trace:
-    """The run in the bag at ``path`` as a :class:`Trace`: one row per /odom message.
+    """The run in the bag at ``path`` (or a :class:`Recording` already read) as a :class:`Trace`: one row per /odom message.
 
     Each row: the odometry pose, the command sent last (zero before the first), the wheel
     speeds of that command, the ground truth at that stamp where the bag has it (NaN
@@ -439,7 +439,7 @@ def load_bag(path, *, estimator=None) -> Trace:
     sent)`` of :func:`turtlelab.run`), the run is replayed through it offline and its
     estimate fills ``trace.estimate``; the rows then start at the first scan.
     """
-    recording = read_bag(path)
+    recording = path if isinstance(path, Recording) else read_bag(path)
     meta = recording.meta
     limits = meta.get("limits")
     limits = Limits(**limits) if limits else None

@@ -15,7 +15,7 @@ from .run import Trace, run
 from .spec import BURGER, LAB_LIMITS, Limits
 from .trajectory import WaypointResult, follow, square_waypoints
 
-__all__ = ["MOVE_TO", "SQUARE", "MoveToScenario", "SquareScenario", "simulate_move_to", "simulate_square", "move_to_panel"]
+__all__ = ["MOVE_TO", "SQUARE", "MoveToScenario", "SquareScenario", "simulate_move_to", "simulate_square", "move_to_panel", "record_square_lap", "SQUARE_LAP_BAG"]
 
 
 @dataclass(frozen=True)
@@ -113,3 +113,23 @@ def move_to_panel(*, seed: int | None = 0, noise: bool = True, scenario: MoveToS
         },
         figsize=figsize,
     )
+
+
+SQUARE_LAP_BAG = ("runs", "square_lap.mcap")  # the shipped recording: data_path(*SQUARE_LAP_BAG)
+
+
+def record_square_lap(path, *, seed: int = 3, profile: str = "humble"):
+    """One lap of lab 04's course on the simulator, recorded step by step as a ROS bag at ``path``; returns the path.
+
+    The bag shipped as ``data_path("runs", "square_lap.mcap")`` is this, with the defaults
+    (a test checks that it still is): /odom, /tf, /cmd_vel, /imu and every scan, with the
+    ground truth and the events under /sim/.
+    """
+    from .backends import connect
+    from .bag import Recorder
+    from .localisation import square_course
+    from .world import load_world
+
+    robot = Recorder(connect("sim", world="square", seed=seed))
+    square_course(robot, load_world("square"), laps=1)
+    return robot.save_bag(path, profile=profile)
