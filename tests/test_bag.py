@@ -230,3 +230,29 @@ def test_the_shipped_bag_is_what_its_scenario_records(tmp_path):
     assert np.array_equal([o.pose for o in shipped.odometry], [o.pose for o in fresh.odometry])
     assert np.array_equal([s.ranges_m for s in shipped.scans], [s.ranges_m for s in fresh.scans], equal_nan=True)
     assert shipped.commands == fresh.commands and shipped.truth == fresh.truth and shipped.meta == fresh.meta
+
+
+@pytest.mark.parametrize("profile, name", [("noetic", "ros.bag"), ("jazzy", "ros.mcap")])
+def test_a_run_on_the_ros_backend_records_and_reads_back(tmp_path, profile, name):
+    """The Recorder around the ros backend (the virtual TurtleBot3 over rosbridge): a robot's bag, without ground truth."""
+    pytest.importorskip("roslibpy")
+    pytest.importorskip("websockets")
+    from turtlelab.sim.server import VirtualTurtleBot
+
+    with VirtualTurtleBot("square", profile=profile, seed=1, port=0) as bot:
+        robot = Recorder(turtlelab.connect("ros", port=bot.port))
+        try:
+            with robot:
+                for _ in range(8):
+                    robot.drive(0.1, 0.2)
+                    robot.sleep(0.1)
+        finally:
+            robot.close()
+    path = robot.save_bag(tmp_path / name, profile=profile)
+    recording, trace = read_bag(path), load_bag(path)
+    assert recording.truth == [] and np.all(np.isnan(trace.truth))  # a robot's bag has no ground truth
+    assert len(recording.scans) >= 2 and len(recording.imu) >= 5 and len(trace) == len(recording.odometry) >= 5
+    assert recording.commands[0][1:] == pytest.approx((0.1, 0.2)) and recording.commands[-1][1:] == (0.0, 0.0)
+    stamps = [o.stamp_s for o in robot.recording.odometry]
+    assert np.allclose(trace.t_s, stamps, rtol=0, atol=1e-9) and np.all(np.diff(trace.t_s) > 0)  # ROS time, as the robot stamped it
+    assert np.allclose(trace.odometry, [o.pose for o in robot.recording.odometry], rtol=0, atol=1e-12)
