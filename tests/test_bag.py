@@ -38,7 +38,7 @@ def recorded():
     room = turtlelab.load_world("square")
     robot = Recorder(turtlelab.connect(world="square", seed=3))
     ekf = Ekf(room.start_pose, LandmarkMap.from_world(room))
-    follower = WaypointFollower([room.goals["A"].position, room.goals["B"].position], labels="AB")
+    follower = WaypointFollower([room.goals["A"].position_W, room.goals["B"].position_W], labels="AB")
     with robot:
         trace = turtlelab.run(robot, follower, estimator=ekf, max_time_s=follower.max_time_s)
     return room, robot, trace, ekf
