@@ -48,7 +48,6 @@ from .contract import Event, Robot
 from .errors import ConfigError, MessageError, MissingExtraError, TurtlelabError
 from .kinematics import unicycle_to_wheels
 from .readings import Imu, Odometry, Scan
-from .ros.definitions import default_message
 from .ros.messages import (
     cmd_vel_from_message,
     cmd_vel_message,
@@ -377,7 +376,8 @@ def read_bag(path) -> Recording:
 
 
 def _stamp_of(topic: str, message: dict, bag_ns: int) -> float:
-    header = message.get("header") if topic != "/tf" else (message["transforms"][0]["header"] if message["transforms"] else None)
+    """The header's stamp [s]; a message without a header (Twist, String) has its bag time."""
+    header = message.get("header")
     return stamp_seconds(header["stamp"]) if isinstance(header, dict) else bag_ns * 1e-9
 
 
