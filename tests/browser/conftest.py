@@ -2,7 +2,7 @@
 
 These tests run only when asked for, since they need Debian's Chromium and Playwright::
 
-    apt-get install -y chromium && .venv/bin/pip install playwright
+    apt-get install -y chromium && .venv/bin/pip install -e ".[test,browser]"
     .venv/bin/python -m pytest -n0 -m browser tests/browser
 
 Fixtures:
