@@ -177,3 +177,31 @@ def test_log_slider_spreads_decades_evenly_and_refuses_bad_ranges():
         log_slider(0.1, 0.0, 1.0)
     with pytest.raises(ConfigError, match=r"log_slider value must lie in \[0.01, 1.0\], got 2"):
         log_slider(2, 0.01, 1.0)
+
+
+def test_panel_cache_takes_a_setting_seen_before_without_simulating_again():
+    from turtlelab import ConfigError
+    from turtlelab.plotting import draw_offset
+    from turtlelab.widgets import TuningPanel, slider
+
+    calls = []
+
+    def simulate(th_x, th_y):
+        calls.append((th_x, th_y))
+        return _offset_result(th_x, th_y)
+
+    panel = TuningPanel(simulate, draw_offset, sliders={"th_x": slider(0.3, 0.05, 0.6, 0.01), "th_y": slider(0.2, 0.05, 0.4, 0.01)}, figsize=(5, 5), cache_size=2)
+    first = panel.result
+    panel.sliders["th_x"].value = 0.4
+    panel.sliders["th_x"].value = 0.3  # back: the first result, drawn again
+    assert panel.result is first and calls == [(0.3, 0.2), (0.4, 0.2)]
+    assert (panel.runs, panel.simulations) == (3, 2)
+    panel.sliders["th_x"].value = 0.5  # a third setting pushes out the oldest used, 0.4
+    panel.sliders["th_x"].value = 0.4
+    assert calls[-2:] == [(0.5, 0.2), (0.4, 0.2)] and panel.simulations == 4
+    uncached = TuningPanel(simulate, draw_offset, sliders={"th_x": slider(0.3, 0.05, 0.6, 0.01)} | {"th_y": slider(0.2, 0.05, 0.4, 0.01)})
+    uncached.sliders["th_x"].value = 0.4
+    uncached.sliders["th_x"].value = 0.3
+    assert uncached.simulations == 3 and uncached.result is not first  # no cache by default: simulate may not be pure
+    with pytest.raises(ConfigError, match=r"cache_size must be an integer >= 0 \(0: no cache\), got -1"):
+        TuningPanel(simulate, draw_offset, sliders={"th_x": slider(0.3, 0.05, 0.6, 0.01)}, cache_size=-1)

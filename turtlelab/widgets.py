@@ -16,6 +16,9 @@ only those over a cached picture of everything else (blitting): most of a full r
 laying out ticks and text, which a slider change then skips.
 It works headless too: ``panel.sliders["k_x"].value = 1.5`` re-runs at once and ``panel.result``
 holds the new result, which is how the tests drive it.
+
+``cache_size=N`` keeps the results of the last N distinct slider settings: when ``simulate``
+depends on the sliders alone (a seeded run), going back to a setting is only a redraw.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from __future__ import annotations
 import base64
 import io
 import math
+from collections import OrderedDict
 from collections.abc import Callable
 from typing import Any
 
@@ -105,9 +109,12 @@ class TuningPanel:
         sliders: dict[str, Any],
         *,
         figsize: tuple[float, float] = (9.0, 4.5),
+        cache_size: int = 0,
     ):
         if not sliders:
             raise ConfigError("sliders must name at least one slider, got an empty dict")
+        if not isinstance(cache_size, int) or isinstance(cache_size, bool) or cache_size < 0:
+            raise ConfigError(f"cache_size must be an integer >= 0 (0: no cache), got {cache_size!r}")
         widgets = _ipywidgets()
         self.simulate = simulate
         self.draw = draw
@@ -121,7 +128,10 @@ class TuningPanel:
         self.figure = new_figure(figsize)
         self.output = widgets.Output()
         self.result: Any = None
-        self.runs = 0
+        self.runs = 0  # updates, each a simulation or a result taken from the cache
+        self.simulations = 0
+        self.cache_size = cache_size
+        self._cache: OrderedDict[tuple, Any] = OrderedDict()  # slider values -> result, oldest first
         self._refresh: Callable[[Any], Any] | None = None
         self._canvas = self.figure.canvas  # Agg
         self._background = None  # the figure without its changing artists, for blitting
@@ -133,8 +143,8 @@ class TuningPanel:
         return {name: widget.value for name, widget in self.sliders.items()}
 
     def update(self) -> None:
-        """Re-run the simulation with the current values and redraw the figure."""
-        self.result = self.simulate(**self.values())
+        """Re-run the simulation with the current values (or take its cached result) and redraw."""
+        self.result = self._result_of(self.values())
         self.runs += 1
         changed = None
         if self._refresh is not None:
@@ -145,6 +155,19 @@ class TuningPanel:
             self._refresh = refresh if callable(refresh) else None
         self._render(changed)
         self._show()
+
+    def _result_of(self, values: dict[str, Any]) -> Any:
+        key = tuple(values.items())
+        if key in self._cache:
+            self._cache.move_to_end(key)
+            return self._cache[key]
+        result = self.simulate(**values)
+        self.simulations += 1
+        if self.cache_size:
+            self._cache[key] = result
+            while len(self._cache) > self.cache_size:
+                self._cache.popitem(last=False)
+        return result
 
     def _render(self, changed) -> None:
         """Draw the figure: whole, or only the ``changed`` artists over the cached background."""

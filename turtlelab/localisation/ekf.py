@@ -205,6 +205,7 @@ class Ekf:
         self.last_matches: list[Match] = []
         # what the run() hook was given, step by step: (observation, command, posts found in a new scan or None)
         self.inputs: list[tuple] = []
+        self._arcs: list[tuple[float, float] | None] = []  # the odometry increment of each step (None: none)
         # what the estimator hook remembers between calls
         self._last_odometry_pose: np.ndarray | None = None
         self._last_command: tuple[float, float] = (0.0, 0.0)
@@ -236,10 +237,14 @@ class Ekf:
         self._filter.predict(u=(d, dtheta))
         self._filter.x[2] = wrap_angle(self._filter.x[2])
 
-    def predict_odometry(self, pose_before, pose_after, dt_s: float = 0.0) -> None:
-        """Predict with the odometry increment between two odometry poses (any odometry frame)."""
+    def predict_odometry(self, pose_before, pose_after, dt_s: float = 0.0) -> tuple[float, float]:
+        """Predict with the odometry increment between two odometry poses (any odometry frame).
+
+        Returns the increment, the arc (d [m], dtheta [rad]) predicted with.
+        """
         d, dtheta = arc_from_poses(pose_array("pose_before", pose_before), pose_array("pose_after", pose_after))
         self.predict(d, dtheta, dt_s)
+        return d, dtheta
 
     def predict_command(self, v_mps: float, w_radps: float, dt_s: float) -> None:
         """Predict with the command (v, w) held for ``dt_s``:  d = v dt,  dtheta = w dt."""
@@ -303,11 +308,17 @@ class Ekf:
         A scan is used once (by its stamp); it is applied at the current time. ``detections``:
         the posts already found in ``obs.scan`` (a rerun passes them on).
         """
+        return self._step(obs, sent, detections)
+
+    def _step(self, obs, sent, detections: Detections | None, arc: tuple[float, float] | None = None) -> np.ndarray:
+        # ``arc``: the odometry increment of this step when already known (a rerun reuses it)
         t = float(obs.t_s)
         if self._last_t_s is not None:
             dt = max(0.0, t - self._last_t_s)
-            if self.motion == "odometry":
-                self.predict_odometry(self._last_odometry_pose, obs.odometry.pose, dt)
+            if self.motion == "odometry" and arc is not None:
+                self.predict(*arc, dt)
+            elif self.motion == "odometry":
+                arc = self.predict_odometry(self._last_odometry_pose, obs.odometry.pose, dt)
             else:
                 self.predict_command(*self._last_command, dt)
         n_used = 0
@@ -323,6 +334,7 @@ class Ekf:
         self._last_command = (float(sent[0]), float(sent[1]))
         self.history.append(t, self._filter.x, self._filter.P, n_used)
         self.inputs.append((obs, sent, self.last_detections if new_scan else None))
+        self._arcs.append(arc)
         return self.x
 
     def rerun(self, noise: EkfNoise | None = None) -> Ekf:
@@ -330,8 +342,8 @@ class Ekf:
 
         What a tuning slider needs: when the robot steers by its odometry, its run does not
         depend on the filter, so another Q and R need only the filter run again, not the robot.
-        Each scan's posts are reused as found. With the same noise the result is this filter's,
-        bit for bit.
+        Each scan's posts are reused as found, and each step's odometry increment as computed.
+        With the same noise the result is this filter's, bit for bit.
         """
         other = Ekf(
             self.start_pose,
@@ -341,6 +353,6 @@ class Ekf:
             use_imu=self.use_imu,
             detection_radius_m=self.detection_radius_m,
         )
-        for obs, sent, detections in self.inputs:
-            other(obs, sent, detections)
+        for (obs, sent, detections), arc in zip(self.inputs, self._arcs, strict=True):
+            other._step(obs, sent, detections, arc)
         return other

@@ -25,7 +25,7 @@ from .._validate import integer_at_least, nonnegative_float, points_array, posit
 from ..errors import ConfigError
 from ..frames import wrap_angle
 from ..readings import Scan
-from .models import landmark_jacobian, landmark_measurement, residual_range_bearing
+from .models import landmark_jacobian, landmark_measurement
 
 __all__ = ["LandmarkMap", "Detections", "detect_landmarks", "Match", "associate"]
 
@@ -200,15 +200,15 @@ def associate(
     if len(detections) == 0:
         return []
     candidates = []
+    z = detections.z
     for j, landmark in enumerate(landmarks.positions_W):
         h = landmark_measurement(pose, landmark, lidar_offset_R)
         H = landmark_jacobian(pose, landmark, lidar_offset_R)
         S_inv = np.linalg.inv(H @ covariance @ H.T + R)
-        for k, z in enumerate(detections.z):
-            y = residual_range_bearing(z, h)
-            d2 = float(y @ S_inv @ y)
-            if d2 < gate:
-                candidates.append((d2, k, j))
+        y = z - h  # (k, 2): every detection at once, the bearing wrapped as residual_range_bearing does
+        y[:, 1] = wrap_angle(y[:, 1])
+        d2 = np.sum((y @ S_inv) * y, axis=1)
+        candidates += [(float(d2[k]), int(k), j) for k in np.flatnonzero(d2 < gate)]
     matches, used_k, used_j = [], set(), set()
     for d2, k, j in sorted(candidates):
         if k not in used_k and j not in used_j:
