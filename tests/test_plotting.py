@@ -161,6 +161,8 @@ def test_panel_lays_sliders_two_to_a_row_and_carries_a_picture():
     )
     grid = panel.widget.children[0]
     assert grid.layout.grid_template_columns == "repeat(2, minmax(0, 1fr))" and len(grid.children) == 3
+    panel.sliders["spare"].description = "Q: heading σ per metre driven [rad/m]"  # a long label: one slider a row
+    assert panel.widget.children[0].layout.grid_template_columns == "repeat(1, minmax(0, 1fr))"
     bundle = panel._repr_mimebundle_()
     assert "application/vnd.jupyter.widget-view+json" in bundle
     assert png_size(bundle["image/png"]) == (500, 500)  # a picture for front ends without widgets

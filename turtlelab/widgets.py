@@ -37,6 +37,8 @@ from .errors import ConfigError
 
 __all__ = ["TuningPanel", "slider", "log_slider"]
 
+SHORT_LABEL = 20  # characters: sliders with labels this short share a row, two by two
+
 
 def _ipywidgets():
     import ipywidgets
@@ -209,17 +211,20 @@ class TuningPanel:
 
     @property
     def widget(self):
-        """The whole panel as one ipywidgets box: the sliders, two to a row, above the figure.
+        """The whole panel as one ipywidgets box: the sliders above the figure.
 
-        Each slider gets half the width of the page, so its track is long enough to set
-        with a mouse whatever the number of sliders.
+        Sliders with short labels sit two to a row, each on half the page's width; when a label
+        is long (over ``SHORT_LABEL`` characters) every slider gets a row of its own, so the
+        label never squeezes a track too short to set with a mouse.
         """
         widgets = _ipywidgets()
         for widget in self.sliders.values():
             widget.layout.width = "98%"
+        short = all(len(widget.description) <= SHORT_LABEL for widget in self.sliders.values())
+        columns = min(2, len(self.sliders)) if short else 1
         grid = widgets.GridBox(
             list(self.sliders.values()),
-            layout=widgets.Layout(grid_template_columns=f"repeat({min(2, len(self.sliders))}, minmax(0, 1fr))", width="100%"),
+            layout=widgets.Layout(grid_template_columns=f"repeat({columns}, minmax(0, 1fr))", width="100%"),
         )
         return widgets.VBox([grid, self.output])
 

@@ -243,3 +243,48 @@ def error_outputs(page) -> list[str]:
         f"{CODE_CELLS} .jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr']",
         "els => els.map(e => e.innerText.slice(0, 300))",
     )
+
+
+# --- a slider panel in the page ---------------------------------------------------------------
+
+SLIDERS = ".widget-slider"  # an ipywidgets slider: its label, track (noUiSlider) and readout
+
+
+def cells_with_sliders(page) -> list[int]:
+    """Indices of the code cells whose output holds sliders (the labs' tuning panels)."""
+    counts = page.eval_on_selector_all(CODE_CELLS, f"cells => cells.map(c => c.querySelectorAll('{SLIDERS}').length)")
+    return [i for i, n in enumerate(counts) if n]
+
+
+def slider_change_s(page, cell: int, slider: int = 0, key: str = "ArrowRight", *, timeout_s: float = 30.0) -> float:
+    """Seconds from a key press on a panel's slider to its new picture decoded in the page.
+
+    Focuses the handle of slider number ``slider`` in code cell ``cell``, presses ``key`` (one
+    step), and times, in the page's own clock, from the key going down to the first new
+    ``<img>`` of that cell's output loaded and decoded (the panel replaces its picture).
+    """
+    handle = page.locator(CODE_CELLS).nth(cell).locator(f"{SLIDERS} .noUi-handle").nth(slider)
+    handle.scroll_into_view_if_needed()
+    handle.focus()
+    page.evaluate(
+        """cell => {
+            const root = document.querySelectorAll(arguments_selector)[cell];
+            window.__turtlelab_change = new Promise(resolve => {
+                let pressed = null;
+                document.addEventListener('keydown', () => { pressed = performance.now(); }, {capture: true, once: true});
+                const seen = new Set(root.querySelectorAll('img'));
+                const observer = new MutationObserver(() => {
+                    for (const img of root.querySelectorAll('.jp-OutputArea-output img')) {
+                        if (seen.has(img)) continue;
+                        seen.add(img);
+                        img.decode().then(() => { observer.disconnect(); resolve(performance.now() - pressed); });
+                    }
+                });
+                observer.observe(root, {childList: true, subtree: true, attributes: true, attributeFilter: ['src']});
+            });
+        }""".replace("arguments_selector", json.dumps(CODE_CELLS)),
+        cell,
+    )
+    page.keyboard.press(key)
+    elapsed_ms = page.evaluate(f"Promise.race([window.__turtlelab_change, new Promise((_, no) => setTimeout(() => no('no new picture'), {timeout_s * 1000}))])")
+    return elapsed_ms / 1000.0
