@@ -10,7 +10,9 @@ For every panel, in the kernel (no browser), the median time of:
   the lab's panel did before;
 - **one slider change** as the panel does it now: set a slider's value, which re-runs what
   the slider changes, moves the artists that changed and draws only those over a cached
-  picture of the rest (blitting), then renders the PNG.
+  picture of the rest (blitting), then renders the PNG;
+- for a panel with a cache (lab 04), **a change back** to a setting seen before: the result
+  comes from the cache, so only the drawing is left.
 
 The target for a change is 0.1 s in the kernel, so that tuning feels immediate (the browser
 adds the PNG's transfer and decoding). Both wall and CPU time are printed: on a shared
@@ -93,6 +95,7 @@ def lab04(repeat: int):
             "bearing_sigma_rad": log_slider(defaults.bearing_sigma_rad, 0.002, 0.2, "R: bearing σ [rad]"),
         },
         figsize=(11, 4.6),
+        cache_size=64,  # as the lab's: a setting seen before is only redrawn (timed on its own below)
     )
     values = [0.005 + 0.001 * (i % 20) for i in range(repeat)]
 
@@ -162,12 +165,16 @@ def main(argv=None) -> None:
             panel._refresh, panel._background = None, None
             panel.update()  # the panel as a student gets it: drawn once, then changed
             change_s = median_time(change, args.repeat)
-        (rebuild_wall, rebuild_cpu), (change_wall, change_cpu) = rebuild_s, change_s
-        verdict = "met" if change_cpu < TARGET_S else "NOT met"
-        print(
-            f"lab {name:<6} {slider:<9} {1000 * rebuild_wall:9.1f} {1000 * rebuild_cpu:9.1f} {1000 * change_wall:8.1f} {1000 * change_cpu:8.1f}"
-            f" {change_cpu / rebuild_cpu:18.2f}x  {verdict}"
-        )
+            rows = [(f"lab {name}", slider, change_s)]
+            if panel.cache_size:
+                rows.append(("  back", "(cached)", median_time(change, args.repeat)))  # the same settings again
+        rebuild_wall, rebuild_cpu = rebuild_s
+        for label, what, (change_wall, change_cpu) in rows:
+            verdict = "met" if change_cpu < TARGET_S else "NOT met"
+            print(
+                f"{label:<10} {what:<9} {1000 * rebuild_wall:9.1f} {1000 * rebuild_cpu:9.1f} {1000 * change_wall:8.1f} {1000 * change_cpu:8.1f}"
+                f" {change_cpu / rebuild_cpu:18.2f}x  {verdict}"
+            )
 
 
 if __name__ == "__main__":

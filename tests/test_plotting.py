@@ -198,6 +198,9 @@ def test_panel_cache_takes_a_setting_seen_before_without_simulating_again():
     panel.sliders["th_x"].value = 0.3  # back: the first result, drawn again
     assert panel.result is first and calls == [(0.3, 0.2), (0.4, 0.2)]
     assert (panel.runs, panel.simulations) == (3, 2)
+    panel.sliders["th_x"].value = 0.1 + 0.2  # 0.30000000000000004, as a browser's step may send it: the same setting
+    assert panel.result is first and panel.simulations == 2
+    panel.sliders["th_x"].value = 0.3
     panel.sliders["th_x"].value = 0.5  # a third setting pushes out the oldest used, 0.4
     panel.sliders["th_x"].value = 0.4
     assert calls[-2:] == [(0.5, 0.2), (0.4, 0.2)] and panel.simulations == 4

@@ -159,7 +159,8 @@ class TuningPanel:
         self._show()
 
     def _result_of(self, values: dict[str, Any]) -> Any:
-        key = tuple(values.items())
+        # to 12 significant digits: a browser's slider step and Python's land a few ulps apart
+        key = tuple((name, float(f"{value:.12g}") if isinstance(value, float) else value) for name, value in values.items())
         if key in self._cache:
             self._cache.move_to_end(key)
             return self._cache[key]
