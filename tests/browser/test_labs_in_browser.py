@@ -5,7 +5,8 @@ The oracle is the lab executed by nbclient in a fresh kernel (``tests/test_lab_o
 lab is opened, run with Run → Run All Cells, and each code cell must show as many decoded
 ``<img>`` elements, no text of a bare figure (``<Figure size ...>``) and no error or stderr
 output. The panels' pictures sit inside their widgets' output, so this also checks that the
-widgets render in each front end.
+widgets render in each front end, and a key press on each panel's first slider must bring a
+new picture (the time it takes is recorded with ``TURTLELAB_BROWSER_TIMES=<file>``).
 
 ``TURTLELAB_BROWSER_SHOTS=<folder>`` saves a screenshot of every cell that shows a figure.
 """
@@ -17,7 +18,9 @@ from pathlib import Path
 
 import pytest
 
-from jupyter_pages import CODE_CELLS, error_outputs, figures_per_cell, open_notebook, output_texts, run_all_cells, wait_until_idle
+from jupyter_pages import (
+    CODE_CELLS, cells_with_sliders, error_outputs, figures_per_cell, open_notebook, output_texts, run_all_cells, slider_change_s, wait_until_idle,
+)
 from test_lab_outputs import _BARE_REPR, execute, pngs
 
 pytestmark = pytest.mark.browser
@@ -47,6 +50,13 @@ def save_screenshots(page, prefix: str, shown: list[int]) -> None:
             cells.nth(index).screenshot(path=str(Path(folder) / f"{prefix}_cell{index:02d}.png"))
 
 
+def record_times(line: str) -> None:
+    """With ``TURTLELAB_BROWSER_TIMES=<file>``: the panels' timings appended there (not asserted: a benchmark's job)."""
+    if os.environ.get("TURTLELAB_BROWSER_TIMES"):
+        with open(os.environ["TURTLELAB_BROWSER_TIMES"], "a") as out:
+            out.write(line + "\n")
+
+
 @pytest.mark.parametrize("path", LABS, ids=[p.stem for p in LABS])
 def test_every_figure_is_drawn_in_the_browser(path, server, page):
     expected = pictures_by_nbclient(path)
@@ -60,3 +70,9 @@ def test_every_figure_is_drawn_in_the_browser(path, server, page):
     assert shown == expected, f"{server.app}: pictures per code cell in the page {shown}, nbclient's outputs {expected}"
     assert not [t for t in texts if _BARE_REPR.search(t)], [t[:200] for t in texts if _BARE_REPR.search(t)]
     assert not error_outputs(page), error_outputs(page)
+    for cell in cells_with_sliders(page):  # a panel: a key press on its first slider draws a new picture
+        before = page.locator(CODE_CELLS).nth(cell).locator(".widget-readout").first.inner_text()
+        times_s = [slider_change_s(page, cell, 0, key) for key in ("ArrowRight", "ArrowLeft", "ArrowRight", "ArrowLeft", "ArrowRight")]
+        after = page.locator(CODE_CELLS).nth(cell).locator(".widget-readout").first.inner_text()
+        assert after != before, f"the slider's readout stayed at {before} after a key press"
+        record_times(f"{server.app} {path.stem} cell {cell}: key press to new picture [s] " + " ".join(f"{t:.3f}" for t in times_s))
