@@ -256,12 +256,14 @@ def cells_with_sliders(page) -> list[int]:
     return [i for i, n in enumerate(counts) if n]
 
 
-def slider_change_s(page, cell: int, slider: int = 0, key: str = "ArrowRight", *, timeout_s: float = 30.0) -> float:
-    """Seconds from a key press on a panel's slider to its new picture decoded in the page.
+def slider_change_s(page, cell: int, slider: int = 0, key: str = "ArrowRight", *, click_dx_px: float | None = None, timeout_s: float = 30.0) -> float:
+    """Seconds from a key press (or a click) on a panel's slider to its new picture decoded in the page.
 
-    Focuses the handle of slider number ``slider`` in code cell ``cell``, presses ``key`` (one
-    step), and times, in the page's own clock, from the key going down to the first new
-    ``<img>`` of that cell's output loaded and decoded (the panel replaces its picture).
+    Focuses the handle of slider number ``slider`` in code cell ``cell`` and presses ``key``
+    (one step) or, with ``click_dx_px``, clicks the track that many pixels right of the handle
+    (left if negative). Times, in the page's own clock, from the key or button going down to
+    the first new ``<img>`` of that cell's output loaded and decoded (the panel replaces its
+    picture). Notebook 7 keeps the arrow keys for itself: there a slider moves by mouse only.
     """
     handle = page.locator(CODE_CELLS).nth(cell).locator(f"{SLIDERS} .noUi-handle").nth(slider)
     handle.scroll_into_view_if_needed()
@@ -271,7 +273,7 @@ def slider_change_s(page, cell: int, slider: int = 0, key: str = "ArrowRight", *
             const root = document.querySelectorAll(arguments_selector)[cell];
             window.__turtlelab_change = new Promise(resolve => {
                 let pressed = null;
-                document.addEventListener('keydown', () => { pressed = performance.now(); }, {capture: true, once: true});
+                for (const kind of ['keydown', 'pointerdown']) document.addEventListener(kind, () => { pressed ??= performance.now(); }, {capture: true, once: true});
                 const seen = new Set(root.querySelectorAll('img'));
                 const observer = new MutationObserver(() => {
                     for (const img of root.querySelectorAll('.jp-OutputArea-output img')) {
@@ -285,6 +287,10 @@ def slider_change_s(page, cell: int, slider: int = 0, key: str = "ArrowRight", *
         }""".replace("arguments_selector", json.dumps(CODE_CELLS)),
         cell,
     )
-    page.keyboard.press(key)
+    if click_dx_px is None:
+        page.keyboard.press(key)
+    else:
+        box = handle.bounding_box()
+        page.mouse.click(box["x"] + box["width"] / 2 + click_dx_px, box["y"] + box["height"] / 2)
     elapsed_ms = page.evaluate(f"Promise.race([window.__turtlelab_change, new Promise((_, no) => setTimeout(() => no('no new picture'), {timeout_s * 1000}))])")
     return elapsed_ms / 1000.0

@@ -5,8 +5,8 @@ The oracle is the lab executed by nbclient in a fresh kernel (``tests/test_lab_o
 lab is opened, run with Run → Run All Cells, and each code cell must show as many decoded
 ``<img>`` elements, no text of a bare figure (``<Figure size ...>``) and no error or stderr
 output. The panels' pictures sit inside their widgets' output, so this also checks that the
-widgets render in each front end, and a key press on each panel's first slider must bring a
-new picture (the time it takes is recorded with ``TURTLELAB_BROWSER_TIMES=<file>``).
+widgets render in each front end, and a key press (JupyterLab) or a click (Notebook 7) on each panel's first
+slider must bring a new picture (the time it takes is recorded with ``TURTLELAB_BROWSER_TIMES=<file>``).
 
 ``TURTLELAB_BROWSER_SHOTS=<folder>`` saves a screenshot of every cell that shows a figure.
 """
@@ -72,7 +72,10 @@ def test_every_figure_is_drawn_in_the_browser(path, server, page):
     assert not error_outputs(page), error_outputs(page)
     for cell in cells_with_sliders(page):  # a panel: a key press on its first slider draws a new picture
         before = page.locator(CODE_CELLS).nth(cell).locator(".widget-readout").first.inner_text()
-        times_s = [slider_change_s(page, cell, 0, key) for key in ("ArrowRight", "ArrowLeft", "ArrowRight", "ArrowLeft", "ArrowRight")]
+        if server.app == "lab":  # keys: right, left, ... (Notebook 7 keeps the arrow keys: the mouse there)
+            times_s = [slider_change_s(page, cell, 0, key) for key in ("ArrowRight", "ArrowLeft", "ArrowRight", "ArrowLeft", "ArrowRight")]
+        else:
+            times_s = [slider_change_s(page, cell, 0, click_dx_px=dx) for dx in (30, -30, 30, -30, 30)]
         after = page.locator(CODE_CELLS).nth(cell).locator(".widget-readout").first.inner_text()
         assert after != before, f"the slider's readout stayed at {before} after a key press"
         record_times(f"{server.app} {path.stem} cell {cell}: key press to new picture [s] " + " ".join(f"{t:.3f}" for t in times_s))
