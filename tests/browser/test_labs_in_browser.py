@@ -78,4 +78,4 @@ def test_every_figure_is_drawn_in_the_browser(path, server, page):
             times_s = [slider_change_s(page, cell, 0, click_dx_px=dx) for dx in (30, -30, 30, -30, 30)]
         after = page.locator(CODE_CELLS).nth(cell).locator(".widget-readout").first.inner_text()
         assert after != before, f"the slider's readout stayed at {before} after a key press"
-        record_times(f"{server.app} {path.stem} cell {cell}: key press to new picture [s] " + " ".join(f"{t:.3f}" for t in times_s))
+        record_times(f"{server.app} {path.stem} cell {cell}: {'key press' if server.app == 'lab' else 'click'} to new picture [s] " + " ".join(f"{t:.3f}" for t in times_s))
