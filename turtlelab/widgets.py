@@ -16,6 +16,9 @@ only those over a cached picture of everything else (blitting): most of a full r
 laying out ticks and text, which a slider change then skips.
 It works headless too: ``panel.sliders["k_x"].value = 1.5`` re-runs at once and ``panel.result``
 holds the new result, which is how the tests drive it.
+
+``cache_size=N`` keeps the results of the last N distinct slider settings: when ``simulate``
+depends on the sliders alone (a seeded run), going back to a setting is only a redraw.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from __future__ import annotations
 import base64
 import io
 import math
+from collections import OrderedDict
 from collections.abc import Callable
 from typing import Any
 
@@ -32,6 +36,8 @@ from ._validate import finite_float, positive_float
 from .errors import ConfigError
 
 __all__ = ["TuningPanel", "slider", "log_slider"]
+
+SHORT_LABEL = 20  # characters: sliders with labels this short share a row, two by two
 
 
 def _ipywidgets():
@@ -105,9 +111,12 @@ class TuningPanel:
         sliders: dict[str, Any],
         *,
         figsize: tuple[float, float] = (9.0, 4.5),
+        cache_size: int = 0,
     ):
         if not sliders:
             raise ConfigError("sliders must name at least one slider, got an empty dict")
+        if not isinstance(cache_size, int) or isinstance(cache_size, bool) or cache_size < 0:
+            raise ConfigError(f"cache_size must be an integer >= 0 (0: no cache), got {cache_size!r}")
         widgets = _ipywidgets()
         self.simulate = simulate
         self.draw = draw
@@ -121,7 +130,10 @@ class TuningPanel:
         self.figure = new_figure(figsize)
         self.output = widgets.Output()
         self.result: Any = None
-        self.runs = 0
+        self.runs = 0  # updates, each a simulation or a result taken from the cache
+        self.simulations = 0
+        self.cache_size = cache_size
+        self._cache: OrderedDict[tuple, Any] = OrderedDict()  # slider values -> result, oldest first
         self._refresh: Callable[[Any], Any] | None = None
         self._canvas = self.figure.canvas  # Agg
         self._background = None  # the figure without its changing artists, for blitting
@@ -133,8 +145,8 @@ class TuningPanel:
         return {name: widget.value for name, widget in self.sliders.items()}
 
     def update(self) -> None:
-        """Re-run the simulation with the current values and redraw the figure."""
-        self.result = self.simulate(**self.values())
+        """Re-run the simulation with the current values (or take its cached result) and redraw."""
+        self.result = self._result_of(self.values())
         self.runs += 1
         changed = None
         if self._refresh is not None:
@@ -145,6 +157,20 @@ class TuningPanel:
             self._refresh = refresh if callable(refresh) else None
         self._render(changed)
         self._show()
+
+    def _result_of(self, values: dict[str, Any]) -> Any:
+        # to 12 significant digits: a browser's slider step and Python's land a few ulps apart
+        key = tuple((name, float(f"{value:.12g}") if isinstance(value, float) else value) for name, value in values.items())
+        if key in self._cache:
+            self._cache.move_to_end(key)
+            return self._cache[key]
+        result = self.simulate(**values)
+        self.simulations += 1
+        if self.cache_size:
+            self._cache[key] = result
+            while len(self._cache) > self.cache_size:
+                self._cache.popitem(last=False)
+        return result
 
     def _render(self, changed) -> None:
         """Draw the figure: whole, or only the ``changed`` artists over the cached background."""
@@ -186,17 +212,20 @@ class TuningPanel:
 
     @property
     def widget(self):
-        """The whole panel as one ipywidgets box: the sliders, two to a row, above the figure.
+        """The whole panel as one ipywidgets box: the sliders above the figure.
 
-        Each slider gets half the width of the page, so its track is long enough to set
-        with a mouse whatever the number of sliders.
+        Sliders with short labels sit two to a row, each on half the page's width; when a label
+        is long (over ``SHORT_LABEL`` characters) every slider gets a row of its own, so the
+        label never squeezes a track too short to set with a mouse.
         """
         widgets = _ipywidgets()
         for widget in self.sliders.values():
             widget.layout.width = "98%"
+        short = all(len(widget.description) <= SHORT_LABEL for widget in self.sliders.values())
+        columns = min(2, len(self.sliders)) if short else 1
         grid = widgets.GridBox(
             list(self.sliders.values()),
-            layout=widgets.Layout(grid_template_columns=f"repeat({min(2, len(self.sliders))}, minmax(0, 1fr))", width="100%"),
+            layout=widgets.Layout(grid_template_columns=f"repeat({columns}, minmax(0, 1fr))", width="100%"),
         )
         return widgets.VBox([grid, self.output])
 
