@@ -121,14 +121,15 @@ __all__ = [
     "ContractError",
     # submodules loaded on first use
     "sim",
+    "live",
     "plotting",
     "localisation",
     "mapping",
 ]
 
 # Heavy or backend-specific parts load on first attribute access (turtlelab.sim, turtlelab.plotting,
-# turtlelab.localisation, which imports filterpy and scipy).
-_LAZY_SUBMODULES = {"sim", "plotting", "robot", "localisation", "mapping"}
+# turtlelab.localisation, which imports filterpy and scipy; turtlelab.live, which imports anywidget).
+_LAZY_SUBMODULES = {"sim", "live", "plotting", "robot", "localisation", "mapping"}
 
 
 def __getattr__(name: str):

@@ -32,6 +32,14 @@ Element by element:
     Ground truth (3,) in the world frame where the backend knows it (the simulator), else None.
 ``pop_events() -> list[Event]``
     Events since the last call (a collision, a safety stop), oldest first.
+``peek_scan() -> Scan``
+    The scan ``scan()`` would return now, read so that nothing changes: a view may look
+    without changing the run it watches (the simulator draws no noise for it).
+``watch(watcher) -> unwatch``
+    ``watcher(kind, value)`` is called after each command (``"command"``, the (v, w) sent),
+    each sleep (``"step"``, None) and each event (``"event"``, the Event), on the thread
+    that caused it; a watcher's error is logged, never raised into the loop. For views and
+    loggers: a watcher reads, it never commands.
 context manager, ``close()``
     Leaving ``with robot:`` stops the robot whatever the reason and keeps the connection;
     ``close()`` stops it and releases the backend. Commands after ``close()`` raise.
@@ -43,6 +51,7 @@ limits live here, once, around every backend.
 from __future__ import annotations
 
 import abc
+import logging
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -56,6 +65,8 @@ from .readings import Imu, Odometry, Scan
 from .spec import LAB_LIMITS, Limits
 
 __all__ = ["Robot", "Event", "RobotClosedError", "ContractError", "check_robot", "check_seed_determinism"]
+
+LOGGER = logging.getLogger("turtlelab")
 
 
 class RobotClosedError(TurtlelabError, RuntimeError):
@@ -83,6 +94,7 @@ class Robot(abc.ABC):
         self._last_command = (0.0, 0.0)
         self._closed = False
         self._events: list[Event] = []
+        self._watchers: list[Callable[[str, Any], None]] = []
 
     # ----- what a backend implements -------------------------------------------------------
     @abc.abstractmethod
@@ -135,6 +147,7 @@ class Robot(abc.ABC):
             self._stop_after_failure()
             raise
         self._last_command = (v, w)
+        self._tell("command", (v, w))
         return v, w
 
     def stop(self) -> None:
@@ -143,6 +156,7 @@ class Robot(abc.ABC):
             return
         self._send_command(0.0, 0.0)
         self._last_command = (0.0, 0.0)
+        self._tell("command", (0.0, 0.0))
 
     def _stop_after_failure(self) -> None:
         """Stop after a failed drive(); a stop that fails too must not hide the first error."""
@@ -155,6 +169,29 @@ class Robot(abc.ABC):
         """Let dt_s > 0 seconds pass (simulated time on the simulator, wall time on a robot)."""
         self._check_open()
         self._advance(positive_float("dt_s", dt_s))
+        self._tell("step", None)
+
+    def peek_scan(self) -> Scan:
+        """The scan ``scan()`` returns now, read without changing anything (for views)."""
+        return self.scan()
+
+    def watch(self, watcher: Callable[[str, Any], None]) -> Callable[[], None]:
+        """Call ``watcher(kind, value)`` after each command, sleep and event; returns the function that stops it."""
+        if not callable(watcher):
+            raise ConfigError(f"watcher must be callable as watcher(kind, value), got {watcher!r}")
+        self._watchers = [*self._watchers, watcher]  # copied: a watcher may leave while the others are told
+
+        def unwatch() -> None:
+            self._watchers = [w for w in self._watchers if w is not watcher]
+
+        return unwatch
+
+    def _tell(self, kind: str, value: Any) -> None:
+        for watcher in self._watchers:
+            try:
+                watcher(kind, value)
+            except Exception:  # a view's bug must not stop (or keep driving) the robot
+                LOGGER.exception("a robot watcher failed on %r", kind)
 
     def true_pose(self) -> np.ndarray | None:
         """Ground-truth pose (3,) in the world frame where known; None on a real robot."""
@@ -166,7 +203,9 @@ class Robot(abc.ABC):
         return events
 
     def _record_event(self, kind: str, **detail: Any) -> None:
-        self._events.append(Event(self.time(), kind, detail))
+        event = Event(self.time(), kind, detail)
+        self._events.append(event)
+        self._tell("event", event)
 
     def close(self) -> None:
         """Stop the robot and release the backend. Idempotent."""

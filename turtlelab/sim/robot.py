@@ -130,6 +130,22 @@ class SimRobot(Robot):
             self._scan = self._cast_scan(self._scan_pose, self._scan_stamp)
         return self._scan
 
+    def peek_scan(self) -> Scan:
+        """The scan ``scan()`` returns now, cast without drawing from the robot's generators.
+
+        The LiDAR noise is drawn from a copy of the generator's state, so a later ``scan()``
+        of the same revolution returns the very same ranges, and later revolutions the same
+        noise as if nobody had looked: a live view does not change the run it shows.
+        """
+        self._check_open()
+        if self._scan is not None:
+            return self._scan
+        state = self._rng_lidar.bit_generator.state
+        try:
+            return self._cast_scan(self._scan_pose, self._scan_stamp)
+        finally:
+            self._rng_lidar.bit_generator.state = state
+
     def _send_command(self, v_mps: float, w_radps: float) -> None:
         self._command = (v_mps, w_radps)
 
