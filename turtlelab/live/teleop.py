@@ -62,6 +62,8 @@ class TeleopPanel(anywidget.AnyWidget):
     def __init__(self, robot: Robot, *, deadman_s: float = 0.5, view: bool = True, **view_options):
         if not isinstance(robot, Robot):
             raise ConfigError(f"robot must be a turtlelab robot (from turtlelab.connect()), got {type(robot).__name__}")
+        deadman_s = positive_float("deadman_s", deadman_s)
+        shown = LiveView(robot, **view_options) if view else None
         limits = robot.limits
         super().__init__(
             max_v_mps=limits.max_linear_mps,
@@ -70,8 +72,8 @@ class TeleopPanel(anywidget.AnyWidget):
             speed_w_radps=round(limits.max_angular_radps / 2, 3),
         )
         self.robot = robot
-        self.deadman_s = positive_float("deadman_s", deadman_s)
-        self.view = LiveView(robot, **view_options) if view else None
+        self.deadman_s = deadman_s
+        self.view = shown
         self.own_clock = self.view.own_clock if self.view is not None else clock_runs_by_itself(robot)
         self.closed = False
         self._lock = threading.RLock()
@@ -132,6 +134,8 @@ class TeleopPanel(anywidget.AnyWidget):
 
     def close(self) -> None:
         """Stop the robot and close the panel (and its live view)."""
+        if "_unhook" not in self.__dict__:  # a constructor that failed: nothing started
+            return super().close()
         if self.closed:
             return
         self.stop("panel closed")

@@ -84,6 +84,15 @@ class LiveView(anywidget.AnyWidget):
     def __init__(self, robot: Robot, *, world=None, max_fps: float = 20.0, real_time_factor: float | None = None, **kwargs):
         if not isinstance(robot, Robot):
             raise ConfigError(f"robot must be a turtlelab robot (from turtlelab.connect()), got {type(robot).__name__}")
+        frame_period_s = 1.0 / positive_float("max_fps", max_fps)
+        if real_time_factor is not None:
+            real_time_factor = positive_float("real_time_factor", real_time_factor)
+        own_clock = clock_runs_by_itself(robot)
+        if real_time_factor is not None and own_clock:
+            raise ConfigError(
+                f"real_time_factor paces a simulator's time; {type(robot).__name__}'s clock runs in real time, "
+                f"so it cannot be {real_time_factor!r}: leave it None"
+            )
         limits = robot.limits
         world = world if world is not None else getattr(robot, "world", None)
         super().__init__(
@@ -94,15 +103,8 @@ class LiveView(anywidget.AnyWidget):
             **kwargs,
         )
         self.robot = robot
-        self.frame_period_s = 1.0 / positive_float("max_fps", max_fps)
-        self.own_clock = clock_runs_by_itself(robot)
-        if real_time_factor is not None:
-            real_time_factor = positive_float("real_time_factor", real_time_factor)
-            if self.own_clock:
-                raise ConfigError(
-                    f"real_time_factor paces a simulator's time; {type(robot).__name__}'s clock runs in real time, "
-                    f"so it cannot be {real_time_factor!r}: leave it None"
-                )
+        self.frame_period_s = frame_period_s
+        self.own_clock = own_clock
         self.real_time_factor = real_time_factor
         self.frames_sent = 0
         self.last_message: tuple[dict, list[bytes]] | None = None
@@ -207,6 +209,8 @@ class LiveView(anywidget.AnyWidget):
 
     def close(self) -> None:
         """Stop watching the robot and close the widget."""
+        if "_unwatch" not in self.__dict__:  # a constructor that failed: nothing started
+            return super().close()
         self._closing.set()
         self._changed.set()
         self._unwatch()
