@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import logging
 import math
-import threading
 import time
 
 import numpy as np
@@ -22,40 +21,7 @@ from turtlelab.live import LiveView, read_frame
 from turtlelab.live.view import encode
 from turtlelab.sim import SimRobot
 
-
-class Recorder:
-    """Stands in for the page: keeps every message the view sends."""
-
-    def __init__(self, view: LiveView):
-        self.messages: list[tuple[dict, list[bytes]]] = []
-        self._lock = threading.Lock()
-        view.send = self.receive
-
-    def receive(self, content, buffers=None):
-        with self._lock:
-            self.messages.append((content, [bytes(b) for b in buffers]))
-
-    def path(self) -> np.ndarray:
-        """Every path row sent so far, (n, 7)."""
-        rows = [np.frombuffer(b[2], dtype=np.float32).reshape(-1, 7) for _, b in self.messages]
-        return np.concatenate(rows) if rows else np.zeros((0, 7))
-
-    def events(self) -> list[str]:
-        return [e["text"] for c, _ in self.messages for e in c["events"]]
-
-
-def wait_until(condition, timeout_s=3.0):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.01)
-    return condition()
-
-
-def rotate(theta):
-    c, s = math.cos(theta), math.sin(theta)
-    return np.array([[c, -s], [s, c]])
+from live_page import Recorder, rotate, wait_until
 
 
 def test_a_frame_holds_the_scan_in_both_frames_and_the_world_points_lie_on_the_walls():
