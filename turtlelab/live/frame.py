@@ -69,7 +69,7 @@ def world_shapes(world) -> dict:
         "segments": np.asarray(world.segments, dtype=float).reshape(-1, 4).round(4).tolist(),
         "circles": np.asarray(world.circle_array, dtype=float).reshape(-1, 3).round(4).tolist(),
         "bays": [np.asarray(bay.corners(), dtype=float).round(4).tolist() for bay in world.bays.values()],
-        "goals": [[name, *np.asarray(goal.position, dtype=float).round(4).tolist()] for name, goal in world.goals.items()],
+        "goals": [[name, *np.asarray(goal.position_W, dtype=float).round(4).tolist()] for name, goal in world.goals.items()],
         "bounds": [float(b) for b in world.bounds],
     }
 
