@@ -42,6 +42,26 @@ def test_a_frame_holds_the_scan_in_both_frames_and_the_world_points_lie_on_the_w
     np.testing.assert_array_equal(frame.true_WR, robot.true_pose())
 
 
+def test_a_turning_robot_s_scan_is_drawn_from_where_it_was_taken():
+    """At 2.5 rad/s the robot turns half a radian during one revolution: the scan is drawn from then."""
+    robot = SimRobot("square", start=(0.8, 0.8, 0.0), noise=False, seed=0)
+    view = LiveView(robot, max_fps=1000)
+    page = Recorder(view)
+    view.attach()
+    robot.drive(0.0, 2.5)
+    for _ in range(7):
+        robot.sleep(0.1)
+        time.sleep(0.002)  # a frame due at every step
+    frame = view._read()
+    assert frame.scan_stamp_s == pytest.approx(0.6) and robot.time() == pytest.approx(0.7)
+    assert abs(frame.scan_pose_WR[2] - frame.odometry_WR[2]) == pytest.approx(0.25, abs=1e-6)  # 0.1 s at 2.5 rad/s
+    world = robot.world
+    assert np.max(distance_to_shapes_m(frame.scan_W, world.segments, world.circle_array)) < 1e-6
+    drawn_now = frame.scan_R @ rotate(frame.odometry_WR[2]).T + frame.odometry_WR[:2]
+    assert np.median(distance_to_shapes_m(drawn_now, world.segments, world.circle_array)) > 0.05  # what it fixes
+    assert page.messages
+
+
 def test_peeking_at_the_scan_changes_nothing_in_the_run():
     """A view reads every revolution; the program reads only some: its scans stay bit for bit the same."""
     watched, alone = SimRobot("square", seed=4), SimRobot("square", seed=4)

@@ -7,7 +7,7 @@ export default {
   render({ model, el }) {
     el.innerHTML = `
       <div class="tl-teleop" tabindex="0" data-lm-suppress-shortcuts="true"
-           style="font: 12px sans-serif; outline: none; border: 1px solid #ccc; padding: 6px; width: 230px">
+           style="font: 12px sans-serif; outline: none; border: 1px solid #ccc; padding: 6px; width: 200px">
         <div style="display: grid; grid-template-columns: repeat(3, 40px); gap: 4px; justify-content: center">
           <span></span><button data-dir="up" title="forward (↑)">↑</button><span></span>
           <button data-dir="left" title="turn left (←)">←</button>

@@ -4,7 +4,7 @@
 // Below: the command against the limits, the events. Frames: {kind: "frame", ...} with buffers
 // [scan_R (k x 2 float32), scan_W (k x 2), path rows (n x 7: t, x, y, theta, true x, y, theta)].
 
-const SIZE = 300; // px, each canvas
+const SIZE = 250; // px, each canvas
 const MAX_PATH = 20000; // rows kept
 
 function floats(view) {
@@ -111,7 +111,7 @@ export default {
       g.clearRect(0, 0, barsCanvas.width, barsCanvas.height);
       g.font = "11px sans-serif";
       rows.forEach(([name, value, limit, unit], i) => {
-        const y = 4 + 15 * i, x0 = 90, width = 300, mid = x0 + width / 2, fraction = Math.max(-1, Math.min(1, value / limit));
+        const y = 4 + 15 * i, x0 = 80, width = 230, mid = x0 + width / 2, fraction = Math.max(-1, Math.min(1, value / limit));
         g.fillStyle = "#000"; g.fillText(name, 4, y + 9);
         g.strokeStyle = "#aaa"; g.strokeRect(x0, y, width, 10);
         g.fillStyle = Math.abs(value) >= limit - 1e-9 ? "#d62728" : "#1f77b4";

@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 import threading
 import time
+from collections import deque
 from pathlib import Path
 
 import numpy as np
@@ -118,6 +119,7 @@ class LiveView(anywidget.AnyWidget):
         self._attached = False
         self._sender: threading.Thread | None = None
         self._pace_anchor: tuple[float, float] | None = None  # (wall, robot time)
+        self._recent: deque = deque(maxlen=64)  # (t, odometry pose) lately: the pose at a scan's time
         self.on_msg(self._on_front_end_message)
         self._unwatch = robot.watch(self._on_robot)
 
@@ -141,9 +143,12 @@ class LiveView(anywidget.AnyWidget):
             odom = self.robot.odometry().pose
         except TurtlelabError:  # a silent /odom: the frame below says so
             odom = np.full(3, math.nan)
-        row = [self.robot.time(), *odom, *(truth if truth is not None else (math.nan,) * 3)]
+        t_s = self.robot.time()
+        row = [t_s, *odom, *(truth if truth is not None else (math.nan,) * 3)]
+        if np.all(np.isfinite(odom)):
+            self._recent.append((t_s, odom))
         now = time.perf_counter()
-        frame = read_frame(self.robot) if now - self._frame_read_at >= self.frame_period_s else None
+        frame = self._read() if now - self._frame_read_at >= self.frame_period_s else None
         with self._lock:
             self._path.append(row)
             if frame is not None:
@@ -163,6 +168,14 @@ class LiveView(anywidget.AnyWidget):
         elif due > now:
             time.sleep(due - now)
 
+    def _read(self) -> Frame:
+        """A frame now, its scan drawn from the odometry pose at the scan's time."""
+        recent = list(self._recent)
+        if not recent:
+            return read_frame(self.robot)
+        times, poses = zip(*recent)
+        return read_frame(self.robot, recent=(np.array(times), np.array(poses)))
+
     # ----- the page's side -----------------------------------------------------------------------
     def _on_front_end_message(self, widget, content, buffers) -> None:
         if isinstance(content, dict) and content.get("kind") == "attach":
@@ -170,7 +183,7 @@ class LiveView(anywidget.AnyWidget):
 
     def attach(self) -> None:
         """Start sending frames (a page showed the view); sends the robot's state now."""
-        frame = read_frame(self.robot)
+        frame = self._read()
         with self._lock:
             self._frame, self._frame_read_at = frame, time.perf_counter()
             self._attached = True
@@ -190,6 +203,8 @@ class LiveView(anywidget.AnyWidget):
                     stale = time.perf_counter() - self._frame_read_at >= self.frame_period_s
                 if stale:
                     frame = read_frame(self.robot)
+                    if np.all(np.isfinite(frame.odometry_WR)):
+                        self._recent.append((frame.t_s, frame.odometry_WR))
                     with self._lock:
                         self._frame, self._frame_read_at = frame, time.perf_counter()
                     changed = True
