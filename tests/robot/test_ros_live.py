@@ -47,8 +47,10 @@ def test_the_view_shows_a_standing_robot_scan_by_scan(bot_and_robot):
     assert content["truth"] is None and content["problem"] == ""  # a robot knows no ground truth
     scan_R = np.frombuffer(buffers[0], dtype=np.float32).reshape(-1, 2)
     scan_W = np.frombuffer(buffers[1], dtype=np.float32).reshape(-1, 2)
-    x, y, theta = content["odometry"]
+    # drawn from the odometry pose at the scan's time: a standing robot's, within its odometry's noise
+    x, y, theta = content["scan_pose"]
     np.testing.assert_allclose(scan_W, scan_R @ rotate(theta).T + (x, y), atol=1e-5)
+    np.testing.assert_allclose(content["scan_pose"], content["odometry"], atol=0.01)
     # the robot's own /odom frame starts where the virtual robot stands: the returns sit on its walls
     world = bot.world
     start = np.asarray(world.start)

@@ -26,6 +26,7 @@ as the simulator does and shows the newest state at up to ``max_fps``.
 
 from __future__ import annotations
 
+import logging
 import math
 import threading
 import time
@@ -39,6 +40,8 @@ from ..contract import Event, Robot
 from ..errors import ConfigError, TurtlelabError
 from ..spec import BURGER
 from .frame import Frame, event_text, read_frame, world_shapes
+
+LOGGER = logging.getLogger("turtlelab.live")
 
 __all__ = ["LiveView", "view", "clock_runs_by_itself"]
 
@@ -148,12 +151,15 @@ class LiveView(anywidget.AnyWidget):
         if np.all(np.isfinite(odom)):
             self._recent.append((t_s, odom))
         now = time.perf_counter()
-        frame = self._read() if now - self._frame_read_at >= self.frame_period_s else None
+        due = now - self._frame_read_at >= self.frame_period_s
+        # a simulator is read here, between its steps; a real robot's readings are thread-safe,
+        # so our thread reads them, while the loop sleeps
+        frame = self._read() if due and not self.own_clock else None
         with self._lock:
             self._path.append(row)
             if frame is not None:
                 self._frame, self._frame_read_at = frame, now
-        if frame is not None:
+        if due:
             self._changed.set()
 
     def _pace(self) -> None:
@@ -168,13 +174,21 @@ class LiveView(anywidget.AnyWidget):
         elif due > now:
             time.sleep(due - now)
 
+    def _note_pose(self) -> None:
+        try:
+            odom = self.robot.odometry()
+        except TurtlelabError:
+            return
+        self._recent.append((odom.stamp_s, odom.pose))
+
     def _read(self) -> Frame:
         """A frame now, its scan drawn from the odometry pose at the scan's time."""
         recent = list(self._recent)
         if not recent:
             return read_frame(self.robot)
-        times, poses = zip(*recent)
-        return read_frame(self.robot, recent=(np.array(times), np.array(poses)))
+        times, poses = np.array([t for t, _ in recent]), np.array([p for _, p in recent])
+        order = np.argsort(times, kind="stable")  # the loop's thread and ours both note poses
+        return read_frame(self.robot, recent=(times[order], poses[order]))
 
     # ----- the page's side -----------------------------------------------------------------------
     def _on_front_end_message(self, widget, content, buffers) -> None:
@@ -194,24 +208,34 @@ class LiveView(anywidget.AnyWidget):
 
     def _send_loop(self) -> None:
         while not self._closing.is_set():
-            changed = self._changed.wait(self.frame_period_s)
-            if self._closing.is_set() or self.robot.closed:
-                return
-            if not changed and self.own_clock:
-                # a real robot standing: no loop reads it, so we do (its readings are thread-safe)
+            try:
+                if self._send_when_due():
+                    return
+            except Exception:  # the view must outlive one bad frame
+                LOGGER.exception("the live view could not send a frame")
+                time.sleep(self.frame_period_s)
+
+    def _send_when_due(self) -> bool:
+        """Wait for a change (or a frame period), then send; True when the view should end."""
+        changed = self._changed.wait(self.frame_period_s)
+        if self._closing.is_set() or self.robot.closed:
+            return True
+        if self.own_clock:
+            # a real robot, driven by a loop or standing: we read it (its readings are thread-safe)
+            with self._lock:
+                stale = time.perf_counter() - self._frame_read_at >= self.frame_period_s
+            if stale:
+                if not changed:  # no loop notes its poses: note them here
+                    self._note_pose()
+                frame = self._read()
                 with self._lock:
-                    stale = time.perf_counter() - self._frame_read_at >= self.frame_period_s
-                if stale:
-                    frame = read_frame(self.robot)
-                    if np.all(np.isfinite(frame.odometry_WR)):
-                        self._recent.append((frame.t_s, frame.odometry_WR))
-                    with self._lock:
-                        self._frame, self._frame_read_at = frame, time.perf_counter()
-                    changed = True
-            if changed:
-                self._changed.clear()
-                self._send_pending()
-                time.sleep(self.frame_period_s / 2)  # leave the loop the rest: at most max_fps * 2 messages
+                    self._frame, self._frame_read_at = frame, time.perf_counter()
+                changed = True
+        if changed:
+            self._changed.clear()
+            self._send_pending()
+            time.sleep(self.frame_period_s / 2)  # leave the loop the rest: at most max_fps * 2 messages
+        return False
 
     def _send_pending(self, clear: bool = False) -> None:
         with self._lock:
@@ -256,6 +280,7 @@ def encode(frame: Frame | None, path: list[list[float]], events: list[Event], co
         "truth": None if frame.true_WR is None else [_number(x) for x in frame.true_WR],
         "command": [float(c) for c in command],
         "scan_stamp_s": _number(frame.scan_stamp_s),
+        "scan_pose": None if frame.scan_pose_WR is None else [_number(x) for x in frame.scan_pose_WR],
         "points": int(frame.scan_R.shape[0]),
         "path_rows": int(path_rows.shape[0]),
         "events": [{"t_s": _number(e.stamp_s), "text": event_text(e)} for e in events],
