@@ -29,6 +29,7 @@ which prints them.
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import threading
@@ -208,54 +209,77 @@ def loop_periods(robot, steps: int) -> np.ndarray:
     return np.diff(trace.t_s[:-1])
 
 
-def loop_table(steps: int) -> str:
+def loop_table(steps: int, rounds: int) -> str:
+    """Each case runs ``rounds`` times ``steps`` steps, in a rotating order (a slow spell hits all alike)."""
     from turtlelab.sim.server import VirtualTurtleBot
 
-    rows = []
+    names = ("no view", "live view (ours), attached", "matplotlib PNG view, own thread")
+    periods = {name: [] for name in names}
+    frames = {name: 0 for name in names}
     with VirtualTurtleBot(world="square", profile="humble", port=0, seed=0) as bot:
-        robot = turtlelab.connect("ros", port=bot.port)
+        # a loaded machine's virtual robot can fall behind: long sensor timeouts, this measures timing, not safety
+        robot = turtlelab.connect("ros", port=bot.port, odom_timeout_s=3.0, scan_timeout_s=3.0)
         try:
-            for name in ("no view", "live view (ours), attached", "matplotlib PNG view, own thread"):
-                view = None
-                if name.startswith("live"):
-                    view = LiveView(robot)
-                    view.send = lambda content, buffers=None: session_bytes(content, buffers or [])
-                    view.attach()
-                elif name.startswith("matplotlib"):
-                    view = PngView(robot, [[0.0, *robot.odometry().pose, np.nan, np.nan, np.nan]])
-                periods = loop_periods(robot, steps)
-                frames = getattr(view, "frames_sent", getattr(view, "frames", 0))
-                if view is not None:
-                    view.close()
-                excess_ms = 1000 * (periods - 0.1)
-                rows.append(
-                    f"{name:<34} {1000 * periods.mean():8.1f} ms {np.std(excess_ms):8.2f} ms {np.percentile(excess_ms, 99):8.1f} ms"
-                    f" {excess_ms.max():8.1f} ms {frames:7d}"
-                )
+            for r in range(rounds):
+                for name in names[r % 3 :] + names[: r % 3]:
+                    view = None
+                    if name.startswith("live"):
+                        view = LiveView(robot)
+                        view.send = lambda content, buffers=None: session_bytes(content, buffers or [])
+                        view.attach()
+                    elif name.startswith("matplotlib"):
+                        view = PngView(robot, [[0.0, *robot.odometry().pose, np.nan, np.nan, np.nan]])
+                    periods[name].append(loop_periods(robot, steps))
+                    frames[name] += getattr(view, "frames_sent", getattr(view, "frames", 0))
+                    if view is not None:
+                        view.close()
         finally:
             robot.close()
     header = f"{'10 Hz loop, ros backend':<34} {'period':>11} {'std':>11} {'p99 - 0.1':>11} {'max - 0.1':>11} {'frames':>7}"
-    return "\n".join([header, *rows])
+    rows = [header]
+    for name in names:
+        p = np.concatenate(periods[name])
+        excess_ms = 1000 * (p - 0.1)
+        rows.append(
+            f"{name:<34} {1000 * p.mean():8.1f} ms {np.std(excess_ms):8.2f} ms {np.percentile(excess_ms, 99):8.1f} ms"
+            f" {excess_ms.max():8.1f} ms {frames[name]:7d}"
+        )
+    return "\n".join(rows)
+
+
+def cpu_ms(cases, calls: int) -> dict[str, float]:
+    """Median CPU time of this thread [ms] per call of each case (what a frame costs on an idle core)."""
+    result = {}
+    for name, case in cases.items():
+        samples = []
+        for _ in range(calls):
+            start = time.thread_time()
+            case()
+            samples.append(time.thread_time() - start)
+        result[name] = 1000 * statistics.median(samples)
+    return result
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rounds", type=int, default=30)
-    parser.add_argument("--loop-steps", type=int, default=150)
+    parser.add_argument("--rounds", type=int, default=20)
+    parser.add_argument("--loop-steps", type=int, default=60, help="steps of the 10 Hz loop per case and round")
+    parser.add_argument("--loop-rounds", type=int, default=3)
     args = parser.parse_args()
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
 
     robot, path = a_run_in_progress()
     cases = frame_cases(robot, path)
     sizes = {name: case() for name, case in cases.items()}
     samples = interleaved(cases, rounds=args.rounds, warmup=2)
-    wall, cpu = {}, {}
-    print("One frame made ready to leave the kernel (wall time, median of", args.rounds, "rounds):")
+    cpu = cpu_ms(cases, max(5, args.rounds // 2))
+    print(f"One frame made ready to leave the kernel (wall time over {args.rounds} interleaved rounds; CPU of the thread):")
     print(report(samples, unit="ms", scale=1000.0, baseline="anywidget (ours): frame + message"))
-    print("bytes on the wire per frame: " + ", ".join(f"{name.split(':')[0].split(',')[0]} {size / 1000:.1f} kB" for name, size in sizes.items()))
-    del wall, cpu
+    ours = cpu["anywidget (ours): frame + message"]
+    for name, value in cpu.items():
+        print(f"  CPU {name:<40} {value:8.2f} ms  {value / ours:6.1f}x   {sizes[name] / 1000:6.1f} kB on the wire")
     print()
-    print(loop_table(args.loop_steps))
-    print(f"\n(one frame at 20 frames/s: ours costs {1000 * statistics.median(samples['anywidget (ours): frame + message']) * 20 / 1000:.1f} % of a core)")
+    print(loop_table(args.loop_steps, args.loop_rounds))
 
 
 if __name__ == "__main__":
