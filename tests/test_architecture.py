@@ -55,6 +55,12 @@ PRIVATE_ACCESS_LEFT = {
     ("tests/robot/test_ros_virtual.py", "fresh._on_cmd_vel"): "records the commands a restarted robot receives",
     ("tests/sim/test_framing.py", "Framer._parse_whole"): "the framer's own whole-text parse as the oracle of a cut",
     ("tests/sim/test_server_protocol.py", "bot._lock"): "freezes the server's clock, as a starved CPU would",
+    # the teleop panel's page, played by the test: what the front end would send over the comm
+    ("tests/live/test_teleop.py", "panel._on_front_end_message"): "sends the page's drive and stop messages",
+    ("tests/robot/test_ros_live.py", "panel._on_front_end_message"): "sends the page's drive and stop messages",
+    ("tests/live/test_teleop.py", "panel._beat_at"): "the moment of the page's last heartbeat, to time the panel's deadman",
+    ("tests/live/test_teleop.py", "robot._record_event"): "a safety event raised by the robot itself, as its deadman would",
+    ("tests/live/test_view.py", "view._read"): "one frame read without a front end to send it to",
 }
 
 

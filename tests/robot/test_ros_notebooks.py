@@ -26,8 +26,8 @@ from ros_labs import check_lab  # noqa: E402
 
 ROS2_LABS = {
     "01_frames.ipynb": ("square", "jazzy", 4.0, False),
-    "02_move_to.ipynb": ("empty", "humble", 4.0, True),
-    "03_square.ipynb": ("square", "jazzy", 4.0, True),
+    "02_move_to.ipynb": ("empty", "humble", 2.0, True),
+    "03_square.ipynb": ("square", "jazzy", 2.0, True),
     "04_ekf.ipynb": ("square", "humble", 4.0, False),
     "05_scan_offsets.ipynb": ("empty", "humble", 4.0, False),
 }

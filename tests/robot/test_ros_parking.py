@@ -55,7 +55,7 @@ def test_the_reports_parker_steers_on_its_offsets_into_the_bay_over_ros():
 
 
 def test_the_bay_parker_parks_over_ros():
-    trace, outcome, parker = park_over_ros("bay", 2.0)
+    trace, outcome, parker = park_over_ros("bay", 1.0)  # real time: its perception leaves a loaded machine no slack at 2x
     assert outcome.success, outcome.row()
     assert [name for _, name in parker.phases][:2] == ["look", "drive"]
     assert outcome.position_error_m < 0.05

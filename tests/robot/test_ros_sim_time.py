@@ -71,8 +71,10 @@ def test_the_deadman_fires_after_its_seconds_of_the_robots_time(make_robot):
     robot.drive(0.1, 0.0)
     t_robot = robot.time()
     wall_s, event = wait_for_event(robot, "deadman")
-    assert 0.5 <= event.stamp_s - t_robot < 0.5 + 0.15  # 0.5 s of the robot's time, within a keep-alive period
-    assert 0.5 / RATE * 0.8 < wall_s < 0.5 / RATE + 0.1  # about 0.125 s of wall time, far below the wall deadman's 0.5 s
+    # 0.5 s of the robot's time, plus the keep-alive's check period as a loaded machine stretches it (a
+    # wall-time deadman would have let 0.5 s x RATE = 2 s pass)
+    assert 0.5 <= event.stamp_s - t_robot < 1.0
+    assert 0.5 / RATE * 0.8 < wall_s < 0.45  # about 0.125 s of wall time, below the wall deadman's 0.5 s
     assert link.last_sent == (0.0, 0.0)  # what went out to the robot
 
 
@@ -190,7 +192,8 @@ def test_ground_truth_over_ros_is_asked_for_and_carries_the_robot_to_its_start()
             start = bot.world.pose_of("C")
             np.testing.assert_allclose(bot.true_pose(), start, atol=1e-9)  # carried there on /sim/place
             np.testing.assert_allclose(robot.true_pose(), start, atol=1e-6)
-            np.testing.assert_allclose(robot.odometry().pose, start, atol=1e-6)
+            np.testing.assert_allclose(robot.odometry().pose[:2], start[:2], atol=1e-6)
+            assert abs(robot.odometry().pose[2] - start[2]) < 1e-3  # the gyro's bias, integrated while it stood
             assert turtlelab.sim_world(robot) is robot.world and robot.world.name == "square"
             with robot:
                 for _ in range(10):

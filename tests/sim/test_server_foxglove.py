@@ -86,7 +86,7 @@ def test_the_graph_names_its_nodes_and_what_each_does(seen):
     nodes = out["nodes"]
     assert set(nodes) == {"/rosbridge_websocket", "/rosapi", "/virtual_turtlebot3"}
     robot = nodes["/virtual_turtlebot3"]
-    assert {"/scan", "/odom", "/imu"} <= set(robot["publishing"]) and robot["subscribing"] == ["/cmd_vel"]
+    assert {"/scan", "/odom", "/imu"} <= set(robot["publishing"]) and robot["subscribing"] == ["/cmd_vel", "/sim/place"]
     assert robot["services"] == ["/sim/reset"]
     assert {"/rosapi/topics_and_raw_types", "/rosapi/nodes", "/rosapi/node_details"} <= set(nodes["/rosapi"]["services"])
     assert "/rosout" in nodes["/rosbridge_websocket"]["publishing"]
