@@ -24,6 +24,8 @@ pytest.importorskip("roslibpy", reason="the ros backend needs roslibpy (the ros 
 pytest.importorskip("nbval", reason="notebooks run under nbval (the test extra)")
 from ros_labs import check_lab  # noqa: E402
 
+pytestmark = pytest.mark.slow  # whole labs over ROS: the full suite runs them, the newest interpreter's unit run does not
+
 ROS2_LABS = {
     "01_frames.ipynb": ("square", "jazzy", 4.0, False),
     "02_move_to.ipynb": ("empty", "humble", 2.0, True),

@@ -12,6 +12,8 @@ pytest.importorskip("roslibpy", reason="the ros backend needs roslibpy (the ros 
 pytest.importorskip("nbval", reason="notebooks run under nbval (the test extra)")
 from ros_labs import check_lab  # noqa: E402
 
+pytestmark = pytest.mark.slow  # whole labs over ROS: the full suite runs them, the newest interpreter's unit run does not
+
 NOETIC_LABS = {
     "02_move_to.ipynb": ("empty", 4.0, True),
     "03_square.ipynb": ("square", 4.0, True),

@@ -148,6 +148,7 @@ def deadman_on(bot, robot):
     return bot.sim_time() - t_sim, time.monotonic() - t_wall
 
 
+@pytest.mark.slow  # a fast virtual robot beside a loaded machine: in the full suite only
 @pytest.mark.parametrize("profile", ["humble", "noetic"])
 def test_the_deadman_stops_a_fast_virtual_robot_after_half_a_second_of_its_time(profile):
     with VirtualTurtleBot(world="empty", profile=profile, port=0, seed=1, real_time_factor=FAST) as bot:
