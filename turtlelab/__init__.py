@@ -40,7 +40,7 @@ from .offsets import SearchBox, closest_point, scan_offset
 from .readings import Imu, Odometry, Scan
 from .run import Observation, Trace, run
 from .shapes import Bay, Box, Circle, Goal, Wall
-from .spec import BURGER, LAB_LIMITS, LDS01, SPEC_LIMITS, LidarSpec, Limits, RobotSpec
+from .spec import BURGER, LAB_LIMITS, LDS01, LDS02, SPEC_LIMITS, LidarSpec, Limits, RobotSpec
 from .trajectory import (
     WaypointFollower,
     WaypointResult,
@@ -70,6 +70,7 @@ __all__ = [
     # the robot's numbers
     "BURGER",
     "LDS01",
+    "LDS02",
     "LAB_LIMITS",
     "SPEC_LIMITS",
     "Limits",

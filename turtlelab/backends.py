@@ -2,7 +2,9 @@
 
 The backend comes from the ``backend`` argument, else the TURTLELAB_BACKEND environment
 variable, else "sim". So one notebook runs unchanged in class (``TURTLELAB_BACKEND=ros``)
-and in CI (the default simulator).
+and in CI (the default simulator). Likewise the simulator's LiDAR: the ``lidar`` option,
+else TURTLELAB_LIDAR ("lds01" or "lds02"), else the LDS-01; a real robot's scans carry
+their own LiDAR's geometry, so the ros backend does not read it.
 """
 
 from __future__ import annotations
@@ -14,9 +16,10 @@ import os
 from .contract import Robot
 from .errors import ConfigError, unknown_name_error
 
-__all__ = ["connect", "BACKENDS", "BACKEND_ENV"]
+__all__ = ["connect", "BACKENDS", "BACKEND_ENV", "LIDAR_ENV"]
 
 BACKEND_ENV = "TURTLELAB_BACKEND"
+LIDAR_ENV = "TURTLELAB_LIDAR"
 
 # backend name -> "module:factory"; the module is imported only when that backend is used
 BACKENDS = {
@@ -40,7 +43,8 @@ def _option_names(factory) -> list[str]:
 def connect(backend: str | None = None, **options) -> Robot:
     """A robot on ``backend`` ("sim" or "ros"), configured by keyword ``options``.
 
-    sim options: world, start, seed, noise, limits (see ``turtlelab.sim.SimRobot``).
+    sim options: world, start, seed, noise, limits, lidar (see ``turtlelab.sim.SimRobot``;
+    lidar also from TURTLELAB_LIDAR).
     An unknown backend or option is a ConfigError that lists what is allowed.
     """
     if backend is None:
@@ -56,4 +60,11 @@ def connect(backend: str | None = None, **options) -> Robot:
     for key in options:
         if allowed and key not in allowed:
             raise unknown_name_error(f"option for the {backend!r} backend", key, allowed)
+    if backend == "sim" and "lidar" not in options and os.environ.get(LIDAR_ENV, "").strip():
+        from .spec import lidar_named
+
+        try:
+            options["lidar"] = lidar_named(os.environ[LIDAR_ENV].strip())
+        except ConfigError as error:
+            raise ConfigError(f"{error} (from the {LIDAR_ENV} environment variable)") from None
     return factory(**options)

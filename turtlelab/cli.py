@@ -58,6 +58,7 @@ def _demo(args: argparse.Namespace) -> int:
 
 def _serve_arguments(parser: argparse.ArgumentParser) -> None:
     from .ros.profiles import PROFILES
+    from .spec import LIDARS
     from .world import world_names
 
     parser.add_argument("--world", default="empty", help=f"a shipped world ({', '.join(world_names())}) or a .toml path")
@@ -66,6 +67,7 @@ def _serve_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--port", type=int, default=9090, help="WebSocket port (rosbridge's default: 9090)")
     parser.add_argument("--seed", type=int, default=None, help="seed of the robot's noise")
     parser.add_argument("--no-noise", action="store_true", help="a perfect robot: exact odometry and scans")
+    parser.add_argument("--lidar", default="lds01", choices=sorted(LIDARS), help="the Burger's LiDAR: lds01 (until 2022) or lds02 (since)")
     parser.add_argument("--rate", type=float, default=1.0, help="simulated seconds per wall second (2: twice as fast); not 1: simulated time on /clock")
     parser.add_argument("--clock", action=argparse.BooleanOptionalAction, default=None, help="publish /clock (default: when --rate is not 1)")
 
@@ -78,12 +80,12 @@ def _serve(args: argparse.Namespace) -> int:
 
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(message)s")
     bot = VirtualTurtleBot(
-        args.world, seed=args.seed, noise=not args.no_noise, profile=args.profile, host=args.host, port=args.port,
+        args.world, seed=args.seed, noise=not args.no_noise, lidar=args.lidar, profile=args.profile, host=args.host, port=args.port,
         real_time_factor=args.rate, publish_clock=args.clock,
     )
     try:
         bot.start()
-        print(f"virtual TurtleBot3 ({args.profile}, world {bot.world.name}) on {bot.url}; Ctrl-C stops it", flush=True)
+        print(f"virtual TurtleBot3 ({args.profile}, world {bot.world.name}) on {bot.url}; {bot.lidar.name}; Ctrl-C stops it", flush=True)
         bot.serve_forever()  # returns on Ctrl-C, the server stopped
     except KeyboardInterrupt:  # Ctrl-C while starting
         bot.stop()

@@ -1,7 +1,7 @@
-"""TurtleBot3 Burger and LDS-01 numbers, and the velocity limits every command passes through.
+"""TurtleBot3 Burger, LDS-01 and LDS-02 numbers, and the velocity limits every command passes through.
 
 Sources: the ROBOTIS e-Manual specification page, the turtlebot3 description and bringup
-parameters, and the lab report this course grew from (which derated the robot to
+parameters, the LD08 driver (ROBOTIS-GIT/ld08_driver) for the LDS-02, and the lab report this course grew from (which derated the robot to
 0.16 m/s and 2.5 rad/s "to avoid uncertainties").
 """
 
@@ -14,9 +14,9 @@ from functools import cached_property
 import numpy as np
 
 from ._validate import finite_float, positive_float
-from .errors import ConfigError
+from .errors import ConfigError, unknown_name_error
 
-__all__ = ["Limits", "SPEC_MAX_LINEAR_MPS", "SPEC_MAX_ANGULAR_RADPS", "RobotSpec", "LidarSpec", "BURGER", "LDS01", "LAB_LIMITS", "SPEC_LIMITS"]
+__all__ = ["Limits", "SPEC_MAX_LINEAR_MPS", "SPEC_MAX_ANGULAR_RADPS", "RobotSpec", "LidarSpec", "BURGER", "LDS01", "LDS02", "LIDARS", "lidar_named", "LAB_LIMITS", "SPEC_LIMITS"]
 
 
 # the Burger's spec sheet (ROBOTIS e-Manual): the top speeds a Limits may ask for by default
@@ -96,6 +96,20 @@ class LidarSpec:
     Beam i points at ``angle_min_rad + i * angle_increment_rad`` in the sensor frame,
     counter-clockwise from forward. The simulator draws range noise with a standard
     deviation of half the datasheet's accuracy band (the band read as +-2 sigma).
+
+    A LiDAR whose revolutions are not all alike (the LDS-02) says so in three fields; the
+    simulator draws each revolution from them (``turtlelab.sim.lidar``):
+      beams_per_revolution   (lo, hi): each revolution holds a whole number of beams in it,
+                             spread over the full turn; None: always ``n_beams`` at ``angle_increment_rad``
+      rate_range_hz          (lo, hi): each unit turns at its own rate in it, and each revolution
+                             wobbles by ``rate_wobble`` (a fraction) around that, staying inside;
+                             None: always ``rate_hz``
+      header_range_m         (range_min, range_max) as the ROS driver writes them in each
+                             LaserScan, when it does not write the sensor's window (the LD08's
+                             driver writes 0-100 m); None: the window
+    ``header_angle_max_rad`` is the LaserScan's angle_max as the driver writes it (the LDS-01's:
+    2 pi); None: the last beam's angle (the LD08's driver: its last return's).
+    ``rate_hz`` and ``n_beams`` are then the nominal values.
     """
 
     name: str = "LDS-01"
@@ -109,10 +123,25 @@ class LidarSpec:
     accuracy_near_m: float = 0.015
     accuracy_far_fraction: float = 0.05
     near_far_split_m: float = 0.5
+    beams_per_revolution: tuple[int, int] | None = None
+    rate_range_hz: tuple[float, float] | None = None
+    rate_wobble: float = 0.0
+    header_range_m: tuple[float, float] | None = None
+    header_angle_max_rad: float | None = 2.0 * math.pi
 
     def __post_init__(self):
         if not (isinstance(self.n_beams, int) and self.n_beams > 0):
             raise ConfigError(f"n_beams must be a positive integer, got {self.n_beams!r}")
+        if self.beams_per_revolution is not None:
+            lo, hi = self.beams_per_revolution
+            if not (isinstance(lo, int) and isinstance(hi, int) and 0 < lo <= hi):
+                raise ConfigError(f"beams_per_revolution must be (lo, hi) whole numbers with 0 < lo <= hi, got {self.beams_per_revolution!r}")
+        if self.rate_range_hz is not None:
+            lo, hi = (positive_float("rate_range_hz", x) for x in self.rate_range_hz)
+            if not lo <= self.rate_hz <= hi:
+                raise ConfigError(f"rate_range_hz must hold rate_hz = {self.rate_hz!r}, got {self.rate_range_hz!r}")
+        if not 0.0 <= finite_float("rate_wobble", self.rate_wobble) < 1.0:
+            raise ConfigError(f"rate_wobble must be a fraction in [0, 1), got {self.rate_wobble!r}")
         finite_float("angle_min_rad", self.angle_min_rad)
         positive_float("angle_increment_rad", self.angle_increment_rad)
         positive_float("range_min_m", self.range_min_m)
@@ -170,7 +199,43 @@ BURGER = RobotSpec()
 """The TurtleBot3 Burger."""
 
 LDS01 = LidarSpec()
-"""The LDS-01 LiDAR of the Burger (until about 2022)."""
+"""The LDS-01 LiDAR of the Burger (until about 2022): 360 beams at 1 deg, 0.12-3.5 m, 5 Hz, invalid = 0.0."""
+
+LDS02 = LidarSpec(
+    name="LDS-02",
+    n_beams=250,  # nominal; 240-260 from one revolution to the next
+    angle_min_rad=0.0,
+    angle_increment_rad=2.0 * math.pi / 250,
+    range_min_m=0.16,
+    range_max_m=8.0,
+    rate_hz=5.5,  # nominal; each unit its own in 5-6 Hz, each revolution a little off it
+    invalid_value=math.nan,
+    accuracy_near_m=0.010,  # +-10 mm at 0.16-0.3 m
+    accuracy_far_fraction=0.03,  # +-3 % at 0.3-6 m (the datasheet stops at 6 m; kept beyond)
+    near_far_split_m=0.3,
+    beams_per_revolution=(240, 260),
+    rate_range_hz=(5.0, 6.0),
+    rate_wobble=0.02,
+    header_range_m=(0.0, 100.0),  # the LD08 driver's LaserScan header, whatever the sensor's window
+    header_angle_max_rad=None,  # the LD08 driver writes its last return's angle
+)
+"""The LDS-02 (LD08) LiDAR of the Burger (since about 2022): 240-260 beams a revolution, 0.16-8.0 m, 5-6 Hz, invalid = NaN."""
+
+LIDARS = {"lds01": LDS01, "lds02": LDS02}
+"""The Burger's LiDARs by name, as ``lidar=`` takes them."""
+
+
+def lidar_named(name) -> LidarSpec:
+    """The LidarSpec called ``name`` ("lds01" or "lds02"; any case, "LDS-02" too), or a LidarSpec as it is.
+
+    An unknown name is a ConfigError naming the argument ``lidar``, the value and the allowed names.
+    """
+    if isinstance(name, LidarSpec):
+        return name
+    key = name.strip().lower().replace("-", "") if isinstance(name, str) else name
+    if not (isinstance(key, str) and key in LIDARS):
+        raise unknown_name_error("lidar", name, LIDARS)
+    return LIDARS[key]
 
 SPEC_LIMITS = BURGER.spec_limits
 """The Burger's spec-sheet limits: 0.22 m/s, 2.84 rad/s."""

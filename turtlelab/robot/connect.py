@@ -18,8 +18,8 @@ limits                                         LAB        the velocity envelope
 
 An argument wins over its environment variable. Simulator options are accepted so a lab
 runs unchanged with ``TURTLELAB_BACKEND=ros``: ``world`` and ``start`` say where the robot
-stands in the lab's frame (odometry is reported in that frame), ``seed`` and ``noise``
-have nothing to act on. A warning says so once per connect, since the real room is used.
+stands in the lab's frame (odometry is reported in that frame), ``seed``, ``noise`` and
+``lidar`` have nothing to act on (each scan carries its own LiDAR's beams and window). A warning says so once per connect, since the real room is used.
 The world is kept as the map of the room (``robot.world``).
 
 Time follows ``/clock`` when the robot publishes it, as ROS nodes do with ``use_sim_time``:
@@ -160,6 +160,7 @@ def connect_ros(
     start=None,
     seed=None,
     noise=None,
+    lidar=None,
 ) -> RosRobot:
     """A :class:`RosRobot` connected to rosbridge at ``host:port`` (see the module docstring).
 
@@ -190,7 +191,7 @@ def connect_ros(
             BeyondSpecWarning,
             stacklevel=3,
         )
-    ignored = {k: v for k, v in {"world": world, "start": start, "seed": seed, "noise": noise}.items() if v is not None}
+    ignored = {k: v for k, v in {"world": world, "start": start, "seed": seed, "noise": noise, "lidar": lidar}.items() if v is not None}
     if isinstance(ignored.get("world"), World):
         ignored["world"] = ignored["world"].name
     if world is not None and not isinstance(world, World):

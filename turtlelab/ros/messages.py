@@ -196,12 +196,15 @@ def scan_message(
     angle_max_rad: float | None = None,
     intensities=None,
     frame_id: str = "base_scan",
+    header_range_m: tuple[float, float] | None = None,
 ) -> dict:
     """A sensor_msgs/LaserScan for ``scan``, float32 fields rounded as a real message carries them.
 
     Invalid beams read ``invalid_range_m``: 0.0 (LDS-01), NaN (LDS-02) or inf (Gazebo), which
     travel as null. ``angle_max_rad`` defaults to the last beam's angle (the LDS-01 driver
-    writes 2 pi instead); ``intensities`` default to none.
+    writes 2 pi instead); ``intensities`` default to none. ``header_range_m`` is the
+    (range_min, range_max) written, when the driver does not write the scan's window (the
+    LDS-02's writes 0-100 m); ``time_increment`` is ``scan_time_s`` over the beam count.
     """
     n = len(scan)
     ranges = np.where(scan.valid, scan.ranges_m, invalid_range_m)
@@ -214,8 +217,8 @@ def scan_message(
         angle_increment=float32(scan.angle_increment_rad),
         time_increment=float32(scan_time_s / n),
         scan_time=float32(scan_time_s),
-        range_min=float32(scan.range_min_m),
-        range_max=float32(scan.range_max_m),
+        range_min=float32(scan.range_min_m if header_range_m is None else header_range_m[0]),
+        range_max=float32(scan.range_max_m if header_range_m is None else header_range_m[1]),
         ranges=float32_list(ranges),
         intensities=[] if intensities is None else float32_list(intensities),
     )

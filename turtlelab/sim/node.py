@@ -7,7 +7,7 @@ for a :class:`SimRobot`:
 topic               type                             what
 ==================  ===============================  =================================
 /cmd_vel            Twist (TwistStamped on jazzy)    to the robot; linear.x, angular.z
-/scan               sensor_msgs/LaserScan            LDS-01, 5 Hz, frame base_scan
+/scan               sensor_msgs/LaserScan            LDS-01 at 5 Hz (LDS-02: 5-6 Hz), frame base_scan
 /odom               nav_msgs/Odometry                odom -> base_footprint
 /imu                sensor_msgs/Imu                  frame imu_link
 /joint_states       sensor_msgs/JointState           wheel_left_joint, wheel_right_joint
@@ -41,7 +41,7 @@ from ..readings import Odometry
 from ..ros.definitions import default_message, float32
 from ..ros.messages import GRAVITY_MPS2, cmd_vel_from_message, header_message, imu_message, odometry_message, scan_message, stamp_message
 from ..ros.profiles import Profile
-from .clock import CLOCK_HZ, Rates, next_multiple
+from .clock import CLOCK_HZ, Rates
 from .firmware import Firmware
 from .robot import SimRobot
 
@@ -66,15 +66,15 @@ _MAX_PENDING_S = 0.05  # the robot moves at least this often [s of simulated tim
 class TurtleBotNode:
     """A SimRobot behind the TurtleBot3's topics, with ``profile``'s firmware, rates and quirks.
 
-    ``invalid_range_m``: what an invalid beam reads (0.0 LDS-01, nan LDS-02, inf Gazebo);
+    ``invalid_range_m``: what an invalid beam reads (0.0 LDS-01, nan LDS-02, inf Gazebo; None: the LiDAR's own);
     ``publish_clock``: publish simulated time on /clock (a simulator does; False imitates a real robot).
     """
 
-    def __init__(self, profile: Profile, robot_options: dict[str, Any], invalid_range_m: float = 0.0, publish_clock: bool = True):
+    def __init__(self, profile: Profile, robot_options: dict[str, Any], invalid_range_m: float | None = None, publish_clock: bool = True):
         self.profile = profile
         self.firmware = Firmware(profile)
         self.robot = SimRobot(**robot_options, limits=self.firmware.limits)
-        self.invalid_range_m = invalid_range_m
+        self.invalid_range_m = self.robot.lidar.invalid_value if invalid_range_m is None else invalid_range_m
         self.publish_clock = publish_clock
         self.lock = threading.RLock()
         self.epoch_s = 0.0  # ROS time of simulated time 0 [s]
@@ -88,7 +88,7 @@ class TurtleBotNode:
         self._accel_x_mps2 = 0.0
         self._pending_s = 0.0  # simulated time the robot has not moved through yet (see step)
         self._new_events: list[dict[str, Any]] = []  # events not yet published
-        self._next_scan_s = self.robot.lidar.period_s
+        self._next_scan_s = self.robot.next_revolution_s  # robot time [s] of the next scan to publish
 
     # ----- commands and resets -----
     def on_cmd_vel(self, message: dict) -> None:
@@ -112,7 +112,7 @@ class TurtleBotNode:
             self._robot_t0_s = self.sim_s
             self._wheel_angles_rad = np.zeros(2)
             self._v_prev_mps = 0.0
-            self._next_scan_s = self.robot.lidar.period_s
+            self._next_scan_s = self.robot.next_revolution_s
 
     def ros_time_s(self) -> float:
         return self.epoch_s + self.sim_s
@@ -190,8 +190,8 @@ class TurtleBotNode:
         odom = robot.odometry()
         wheel_mps = np.array(unicycle_to_wheels(odom.v_mps, odom.w_radps, robot.spec.half_track_m))
         if robot.time() + 1e-9 >= self._next_scan_s:
-            # one scan per revolution, the next one after now, also after time jumped
-            self._next_scan_s = next_multiple(robot.time(), robot.lidar.period_s)
+            # one scan per revolution, the latest; the next when the revolution under way ends, also after time jumped
+            self._next_scan_s = robot.next_revolution_s
             if has_subscribers("/scan"):
                 outgoing.append(("/scan", self._scan_message(robot.scan())))
         if "/odom" in due_topics:
@@ -220,14 +220,16 @@ class TurtleBotNode:
 
     # ----- the messages only the robot sends -----
     def _scan_message(self, scan) -> dict:
+        lidar = self.robot.lidar
         return scan_message(
             scan,
             self.profile,
             self._ros_stamp_s(scan.stamp_s),
-            scan_time_s=self.robot.lidar.period_s,
+            scan_time_s=self.robot.scan_revolution.period_s,  # this revolution's (the LDS-02's vary)
             invalid_range_m=self.invalid_range_m,
-            angle_max_rad=2.0 * math.pi,  # as the LDS-01 driver writes it; the beam count is len(ranges)
+            angle_max_rad=lidar.header_angle_max_rad,  # as the driver writes it; the beam count is len(ranges)
             intensities=np.where(scan.valid, 1000.0, 0.0),  # a stand-in: returns have a constant intensity
+            header_range_m=lidar.header_range_m,
         )
 
     def _joint_states_message(self, stamp_s: float, wheel_mps: np.ndarray) -> dict:

@@ -13,7 +13,8 @@ Each ``sleep(dt)`` advances simulated time in internal steps of 10 ms. In each s
    no speed tunnels through a wall), the robot stops at the first contact (found by
    bisection) and a "collision" event is recorded; it never passes through.
 
-The LiDAR completes a revolution every 0.2 s; ``scan()`` returns the latest one, cast
+The LiDAR completes a revolution every 0.2 s (the LDS-01; ``lidar="lds02"``: every 1/6 to 1/5 s,
+240-260 beams each, see ``turtlelab.sim.lidar``); ``scan()`` returns the latest one, cast
 exactly from the pose at that moment (lazily, on first request).
 
 Simulator-only extras, which a real robot does not have: ``true_pose()`` (also in the
@@ -34,8 +35,9 @@ from ..frames import robot_to_world, wrap_angle
 from ..kinematics import integrate_pose, unicycle_to_wheels
 from ..readings import Imu, Odometry
 from ..readings import Scan
-from ..spec import BURGER, LAB_LIMITS, LDS01, LidarSpec, Limits, RobotSpec
+from ..spec import BURGER, LAB_LIMITS, LidarSpec, Limits, RobotSpec, lidar_named
 from ..footprint import clearance_m, footprint_clearance_m, footprints_touch
+from .lidar import Revolution, RevolutionSource
 from .noise import SimNoise
 from .raycast import WorldRays
 from ..world import World, load_world
@@ -77,6 +79,8 @@ class SimRobot(Robot):
     seed: seeds the robot's own random generators (None: fresh entropy, not repeatable)
     noise: True (realistic defaults), False (perfect robot) or a SimNoise
     limits: the velocity envelope (default: the report's 0.16 m/s, 2.5 rad/s)
+    lidar: "lds01" (the default: 360 beams, 0.12-3.5 m, 5 Hz, invalid 0.0), "lds02" (240-260 beams
+        a revolution, 0.16-8.0 m, 5-6 Hz, invalid NaN) or a turtlelab.LidarSpec
     """
 
     def __init__(
@@ -87,12 +91,13 @@ class SimRobot(Robot):
         seed: int | None = None,
         noise: bool | SimNoise = True,
         limits: Limits = LAB_LIMITS,
+        lidar: str | LidarSpec = "lds01",
     ):
         super().__init__(limits)
         self.world = world if isinstance(world, World) else load_world(world)
         self.noise = SimNoise.coerce(noise)
         self.spec: RobotSpec = BURGER
-        self.lidar: LidarSpec = LDS01
+        self.lidar: LidarSpec = lidar_named(lidar)
         self._start = self._resolve_start(start)
         self.reset(seed=seed)
 
@@ -108,10 +113,16 @@ class SimRobot(Robot):
         if seed is not None or not hasattr(self, "_seed"):
             # without a seed, draw one once: reset() then still repeats this robot's run
             self._seed = seed if seed is not None else np.random.SeedSequence().entropy
-        motion_seed, imu_seed, lidar_seed = np.random.SeedSequence(self._seed).spawn(3)
+        # spawn's first children do not depend on how many are spawned: adding the fourth kept the others' numbers
+        motion_seed, imu_seed, lidar_seed, revolution_seed = np.random.SeedSequence(self._seed).spawn(4)
         self._rng_motion = np.random.default_rng(motion_seed)
         self._rng_imu = np.random.default_rng(imu_seed)
         self._rng_lidar = np.random.default_rng(lidar_seed)
+        # the revolutions' beams and timing: their own generator, so looking at a scan never changes them
+        self._revolutions = RevolutionSource(self.lidar, np.random.default_rng(revolution_seed))
+        self._scan_revolution = self._revolutions.next()  # the geometry of the scan at the start
+        self._revolution = self._revolutions.next()  # the revolution under way
+        self._next_revolution_s = self._revolution.period_s
 
         n = self.noise
         draw = self._rng_motion.normal
@@ -132,6 +143,16 @@ class SimRobot(Robot):
     def true_pose(self) -> np.ndarray:
         """Simulator only (None on a robot): the ground-truth pose [x, y, theta] in the world."""
         return self._pose_true.copy()
+
+    @property
+    def scan_revolution(self) -> Revolution:
+        """Simulator only: the beams and period of the revolution ``scan()`` returns."""
+        return self._scan_revolution
+
+    @property
+    def next_revolution_s(self) -> float:
+        """Simulator only: when the revolution under way ends and a new scan comes [s, robot time]."""
+        return self._next_revolution_s
 
     # ----- the contract --------------------------------------------------------------------
     def time(self) -> float:
@@ -216,12 +237,16 @@ class SimRobot(Robot):
         self._imu_yaw += float(yaw_steps.sum())
         self._encoder_twist = (v_enc, (v_right_enc - v_left_enc) / (2.0 * self.spec.half_track_m))
 
-        # the LiDAR: the latest revolution boundary in (t_start, t]
-        period = self.lidar.period_s
-        last_rev = math.floor(self._t / period + 1e-9)
-        if last_rev * period > t_start + 1e-12:
-            k = min(n_steps - 1, max(0, round((last_rev * period - t_start) / h) - 1))
-            self._scan_pose, self._scan_stamp, self._scan = poses[k].copy(), last_rev * period, None
+        # the LiDAR: every revolution that ended in (t_start, t]; the latest one is the scan
+        while self._next_revolution_s <= self._t + 1e-9 * self._revolution.period_s:
+            end_s, ended = self._next_revolution_s, self._revolution
+            k = min(n_steps - 1, max(0, round((end_s - t_start) / h) - 1))
+            self._scan_pose, self._scan_stamp, self._scan_revolution, self._scan = poses[k].copy(), end_s, ended, None
+            self._revolution = self._revolutions.next()
+            if self._revolutions.steady:  # on a grid of whole periods, as a steady LiDAR turns: no drift over a long run
+                self._next_revolution_s = (round(end_s / ended.period_s) + 1) * ended.period_s
+            else:
+                self._next_revolution_s = end_s + self._revolution.period_s
 
     # ----- internals -------------------------------------------------------------------------
     def _resolve_start(self, start) -> np.ndarray:
@@ -244,7 +269,7 @@ class SimRobot(Robot):
         self._command = (0.0, 0.0)
         self._scan_pose, self._scan_stamp, self._scan = pose.copy(), self._t, None
         self._clearance_known = None  # (world, lower bound [m] on the clearance of the true position)
-        self._ranges_cache = None  # (world, lidar, its WorldRays, beam angles, last pose cast, its ranges)
+        self._ranges_cache = None  # (world, its WorldRays, beam angles, last pose cast, its ranges)
         self._in_contact = False  # placed on free floor: the next contact is a new collision
 
     def _first_contact(self, poses, v_true, w_true, h):
@@ -335,17 +360,20 @@ class SimRobot(Robot):
             world, bound = self._clearance_known
             self._clearance_known = (world, bound - distance_m)
 
-    def _true_ranges(self, pose: np.ndarray) -> np.ndarray:
-        """The exact range [m] of every beam from ``pose`` (+inf: no hit), cast again only when the pose or world changed.
+    def _true_ranges(self, pose: np.ndarray, revolution: Revolution) -> np.ndarray:
+        """The exact range [m] of every beam of ``revolution`` from ``pose`` (+inf: no hit), cast again only when the pose, beams or world changed.
 
-        What depends on the world alone (its shapes as ray-casting columns) and on the LiDAR
-        alone (its beam angles) is computed once; a robot standing still sees the same ranges
-        again (its noise is drawn anew in ``_cast_scan``).
+        What depends on the world alone (its shapes as ray-casting columns) is computed once,
+        the beam angles once per revolution geometry (once for a steady LiDAR); a robot standing
+        still sees the same ranges again (its noise is drawn anew in ``_cast_scan``).
         """
         cache = self._ranges_cache
-        if cache is None or cache[0] is not self.world or cache[1] is not self.lidar:
-            self._ranges_cache = cache = (self.world, self.lidar, WorldRays(self.world.segments, self.world.circle_array), self.lidar.beam_angles_rad, None, None)
-        world, lidar, rays, beam_angles_rad, last_pose, last_ranges = cache
+        if cache is None or cache[0] is not self.world:
+            cache = (self.world, WorldRays(self.world.segments, self.world.circle_array), None, None, None)
+        world, rays, beams, last_pose, last_ranges = cache
+        if beams is None or beams[0] != revolution[:3]:
+            beams, last_pose = (revolution[:3], revolution.beam_angles_rad), None
+        beam_angles_rad = beams[1]
         if last_pose is not None and np.array_equal(last_pose, pose):
             return last_ranges
         # the sensor's origin in the world (frames.robot_to_world, one point)
@@ -355,12 +383,12 @@ class SimRobot(Robot):
         origin = (c * offset_x - s * offset_y + x, s * offset_x + c * offset_y + y)
         true_m = rays(origin, theta + beam_angles_rad)
         true_m.setflags(write=False)
-        self._ranges_cache = (world, lidar, rays, beam_angles_rad, pose.copy(), true_m)
+        self._ranges_cache = (world, rays, beams, pose.copy(), true_m)
         return true_m
 
     def _cast_scan(self, pose: np.ndarray, stamp_s: float) -> Scan:
-        lidar, noise = self.lidar, self.noise
-        true_m = self._true_ranges(pose)
+        lidar, noise, revolution = self.lidar, self.noise, self._scan_revolution
+        true_m = self._true_ranges(pose, revolution)
         in_window = (true_m >= lidar.range_min_m) & (true_m <= lidar.range_max_m)
         ranges = np.where(in_window, true_m, lidar.invalid_value)
         if noise.lidar_range > 0.0:
@@ -371,8 +399,8 @@ class SimRobot(Robot):
             ranges = np.where(self._rng_lidar.random(ranges.size) < noise.lidar_dropout, lidar.invalid_value, ranges)
         return Scan(
             ranges,
-            lidar.angle_min_rad,
-            lidar.angle_increment_rad,
+            revolution.angle_min_rad,
+            revolution.angle_increment_rad,
             lidar.range_min_m,
             lidar.range_max_m,
             stamp_s,

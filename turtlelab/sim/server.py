@@ -54,10 +54,11 @@ _SERVER_IDS = itertools.count(1)
 class VirtualTurtleBot:
     """A simulated TurtleBot3 Burger behind a rosbridge v2 WebSocket server.
 
-    world, start, seed, noise: as for :class:`turtlelab.sim.SimRobot`
+    world, start, seed, noise, lidar: as for :class:`turtlelab.sim.SimRobot` (lidar: "lds01", the default, or "lds02")
     profile: "noetic", "humble" or "jazzy" (topic types, rates, firmware quirks)
     host, port: where to listen; port=0 picks a free port (see ``.port`` after ``start()``)
-    invalid_range_m: what an invalid beam reads: 0.0 (LDS-01, the default), nan (LDS-02) or inf (Gazebo)
+    invalid_range_m: what an invalid beam reads: None (the default: as the LiDAR's driver writes it, 0.0 on the
+        LDS-01, nan on the LDS-02), 0.0, nan or inf (Gazebo)
     real_time_factor: simulated seconds per wall second (1.0: real time; 10: ten times faster)
     publish_clock: publish simulated time on /clock (rosgraph_msgs/Clock), as Gazebo does, so that clients
         following it (ROS's use_sim_time) keep their timeouts in the robot's time; simulated time then never
@@ -72,10 +73,11 @@ class VirtualTurtleBot:
         start=None,
         seed: int | None = None,
         noise=True,
+        lidar="lds01",
         profile: str | Profile = "humble",
         host: str = "127.0.0.1",
         port: int = DEFAULT_PORT,
-        invalid_range_m: float = 0.0,
+        invalid_range_m: float | None = None,
         real_time_factor: float = 1.0,
         publish_clock: bool | None = None,
     ):
@@ -85,19 +87,19 @@ class VirtualTurtleBot:
         if not isinstance(host, str) or not host:
             raise ConfigError(f"host must be a non-empty string such as '127.0.0.1', got {host!r}")
         invalid = float(invalid_range_m) if isinstance(invalid_range_m, (int, float)) and not isinstance(invalid_range_m, bool) else None
-        if invalid is None or not (invalid == 0.0 or math.isnan(invalid) or invalid == math.inf):
-            raise ConfigError(f"invalid_range_m must be 0.0 (LDS-01), nan (LDS-02) or inf (Gazebo), got {invalid_range_m!r}")
+        if invalid_range_m is not None and (invalid is None or not (invalid == 0.0 or math.isnan(invalid) or invalid == math.inf)):
+            raise ConfigError(f"invalid_range_m must be 0.0 (LDS-01), nan (LDS-02) or inf (Gazebo), or None (the LiDAR's own), got {invalid_range_m!r}")
         if not (isinstance(real_time_factor, (int, float)) and math.isfinite(real_time_factor) and real_time_factor > 0):
             raise ConfigError(f"real_time_factor must be a finite number > 0, got {real_time_factor!r}")
         self.host, self._requested_port = host, port
-        self.invalid_range_m = invalid
         self.real_time_factor = float(real_time_factor)
 
         if publish_clock is None:
             publish_clock = self.real_time_factor != 1.0
         if not isinstance(publish_clock, bool):
             raise ConfigError(f"publish_clock must be None (when real_time_factor is not 1), True or False, got {publish_clock!r}")
-        self._node = TurtleBotNode(self.profile, dict(world=world, start=start, seed=seed, noise=noise), invalid, publish_clock)
+        self._node = TurtleBotNode(self.profile, dict(world=world, start=start, seed=seed, noise=noise, lidar=lidar), invalid, publish_clock)
+        self.invalid_range_m = self._node.invalid_range_m
         self._lock = self._node.lock  # every clock step holds it
         self.logger = logging.getLogger(f"{__name__}.{next(_SERVER_IDS)}")
         self._graph: Graph | None = None
@@ -124,6 +126,11 @@ class VirtualTurtleBot:
     @property
     def world(self):
         return self._node.robot.world
+
+    @property
+    def lidar(self):
+        """The simulated LiDAR's LidarSpec."""
+        return self._node.robot.lidar
 
     @property
     def running(self) -> bool:
