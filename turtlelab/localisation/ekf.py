@@ -305,28 +305,36 @@ class Ekf:
         """One control step: predict to now, update with a new scan (and the IMU), return the pose.
 
         ``sent`` is the command just sent; it drives the *next* prediction when motion="command".
-        A scan is used once (by its stamp); it is applied at the current time. ``detections``:
-        the posts already found in ``obs.scan`` (a rerun passes them on).
+        A scan is used once (by its stamp), at its own time: a revolution that ended during
+        this step (an LDS-02's, whose revolutions do not keep step with the loop) splits the
+        step's prediction there, predict to the scan, update, predict on to now; an older one
+        is applied now. ``detections``: the posts already found in ``obs.scan`` (a rerun passes them on).
         """
         return self._step(obs, sent, detections)
 
     def _step(self, obs, sent, detections: Detections | None, arc: tuple[float, float] | None = None) -> np.ndarray:
         # ``arc``: the odometry increment of this step when already known (a rerun reuses it)
         t = float(obs.t_s)
-        if self._last_t_s is not None:
-            dt = max(0.0, t - self._last_t_s)
-            if self.motion == "odometry" and arc is not None:
-                self.predict(*arc, dt)
-            elif self.motion == "odometry":
-                arc = self.predict_odometry(self._last_odometry_pose, obs.odometry.pose, dt)
-            else:
-                self.predict_command(*self._last_command, dt)
-        n_used = 0
         scan = obs.scan
         new_scan = self.landmarks is not None and scan.stamp_s > self._last_scan_stamp_s
+        # the share of this step before the scan's revolution ended: 1 when it ended now (or before the step)
+        before_scan = 1.0
+        if self._last_t_s is not None:
+            dt = max(0.0, t - self._last_t_s)
+            if self.motion == "odometry" and arc is None:
+                arc = arc_from_poses(pose_array("pose_before", self._last_odometry_pose), pose_array("pose_after", obs.odometry.pose))
+            d, dtheta = arc if self.motion == "odometry" else (self._last_command[0] * dt, self._last_command[1] * dt)
+            if new_scan and self._last_t_s < scan.stamp_s < t:
+                before_scan = (scan.stamp_s - self._last_t_s) / dt
+            # an arc of constant curvature split at a fraction f: the first part is (f d, f dtheta)
+            self.predict(before_scan * d, before_scan * dtheta, before_scan * dt)
+        n_used = 0
         if new_scan:
             self._last_scan_stamp_s = scan.stamp_s
             n_used = len(self.update_scan(scan, detections))
+        if before_scan < 1.0:
+            after = 1.0 - before_scan
+            self.predict(after * d, after * dtheta, after * dt)
         if self.use_imu:
             self.update_yaw(obs.imu.yaw_rad)
         self._last_t_s = t
