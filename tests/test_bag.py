@@ -22,7 +22,7 @@ from turtlelab.readings import Odometry  # noqa: E402
 from turtlelab.scenarios import simulate_square  # noqa: E402
 from turtlelab.trajectory import WaypointFollower  # noqa: E402
 
-FORMATS = [("humble", "run.mcap"), ("jazzy", "run.mcap"), ("noetic", "run.bag")]
+FORMATS = [("humble", "run"), ("jazzy", "run"), ("humble", "run.mcap"), ("jazzy", "run.mcap"), ("noetic", "run.bag")]  # no suffix: a rosbag2 folder
 STORES = {"noetic": Stores.ROS1_NOETIC, "humble": Stores.ROS2_HUMBLE, "jazzy": Stores.ROS2_JAZZY}
 
 
@@ -109,6 +109,51 @@ def test_every_message_has_the_typestores_type_and_fields(square, tmp_path, prof
     assert n == 3 * len(square) + 4 + len(square.events) + 1 + int(np.isfinite(square.truth).all(axis=1).sum())
 
 
+@pytest.mark.parametrize("profile, version", [("humble", 8), ("jazzy", 9)])
+def test_a_rosbag2_folder_holds_the_metadata_ros2_bag_reads(square, tmp_path, profile, version):
+    """metadata.yaml against the MCAP file beside it, read by the mcap package: files, counts, types, times."""
+    import yaml
+
+    folder = save_bag(square, tmp_path / "lap", profile=profile)
+    info = yaml.safe_load((folder / "metadata.yaml").read_text(encoding="utf-8"))["rosbag2_bagfile_information"]
+    assert info["version"] == version and info["storage_identifier"] == "mcap"
+    (mcap_file,) = folder.glob("*.mcap")
+    assert info["relative_file_paths"] == [mcap_file.name] and sorted(p.name for p in folder.iterdir()) == sorted([mcap_file.name, "metadata.yaml"])
+    with open(mcap_file, "rb") as stream:
+        reader = mcap_reader.make_reader(stream)
+        counts, types, stamps = {}, {}, []
+        for schema, channel, message in reader.iter_messages():
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            types[channel.topic] = schema.name
+            stamps.append(message.log_time)
+    listed = {t["topic_metadata"]["name"]: t for t in info["topics_with_message_count"]}
+    assert {name: t["message_count"] for name, t in listed.items()} == counts
+    assert {name: t["topic_metadata"]["type"] for name, t in listed.items()} == types
+    assert all(t["topic_metadata"]["serialization_format"] == "cdr" for t in listed.values())
+    assert info["message_count"] == sum(counts.values())
+    assert info["starting_time"]["nanoseconds_since_epoch"] == min(stamps)
+    assert info["duration"]["nanoseconds"] == max(stamps) - min(stamps)
+    # saved again over itself: the bag is replaced, and reads the same as the MCAP file alone
+    assert save_bag(square, folder, profile=profile) == folder
+    alone = load_bag(save_bag(square, tmp_path / "lap.mcap", profile=profile))
+    again = load_bag(folder)
+    assert np.array_equal(again.odometry, alone.odometry) and np.array_equal(again.t_s, alone.t_s)
+
+
+def test_the_bags_topic_types_are_messages_of_every_distribution():
+    from turtlelab.bag import TOPICS
+    from turtlelab.ros.profiles import profile_named
+    from turtlelab.ros.serialization import ros_type_name, typestore
+
+    for name, store in STORES.items():
+        official = get_typestore(store).fielddefs  # rosbags names ROS 1 types pkg/msg/Type too
+        written = typestore(profile_named(name)).fielddefs  # what bags are written with: the official ones, plus tf2_msgs on Noetic
+        for topic, allowed in TOPICS.items():
+            names = [ros_type_name(t) for t in allowed]
+            assert names and all(n in written for n in names), (name, topic)
+            assert all(written[n] == official[n] for n in names if n in official), (name, topic)
+
+
 def test_a_recorded_run_replays_through_the_ekf_offline(recorded, tmp_path):
     room, robot, trace, ekf = recorded
     path = robot.save_bag(tmp_path / "lap.mcap", profile="jazzy")
@@ -191,8 +236,17 @@ def test_a_type_no_typestore_knows_is_named_with_its_topic(tmp_path):
 
 
 def test_bad_paths_and_profiles_are_refused(square, tmp_path):
-    with pytest.raises(ConfigError, match=r"must end in \.mcap .* or \.bag"):
+    with pytest.raises(ConfigError, match=r"must have no suffix \(a rosbag2 folder.*\), or end in \.mcap .* or \.bag"):
         save_bag(square, tmp_path / "run.db3")
+    (tmp_path / "notes").mkdir()
+    (tmp_path / "notes" / "keep.txt").write_text("mine")
+    with pytest.raises(ConfigError, match=r"is a folder, not a rosbag2 bag; give a new name"):
+        save_bag(square, tmp_path / "notes")
+    assert (tmp_path / "notes" / "keep.txt").read_text() == "mine"  # a folder of anything else is never replaced
+    with pytest.raises(ConfigError, match=r"is a folder without a metadata\.yaml: not a rosbag2 bag"):
+        load_bag(tmp_path / "notes")
+    with pytest.raises(ConfigError, match=r"profile 'noetic' writes a \.bag file, but the path is .*run'"):
+        save_bag(square, tmp_path / "run", profile="noetic")
     with pytest.raises(ConfigError, match=r"profile 'noetic' writes a \.bag file"):
         save_bag(square, tmp_path / "run.mcap", profile="noetic")
     with pytest.raises(ConfigError, match="Trace, a Recorder or a Recording"):

@@ -5,11 +5,15 @@ format every ROS tool (``ros2 bag``, ``rosbag``, Foxglove, the ``mcap`` command)
 
     with Recorder(turtlelab.connect()) as robot:        # any robot: every reading at every step
         trace = turtlelab.run(robot, follower)
-    robot.save_bag("lap.mcap")                          # .mcap: rosbag2 (humble; profile="jazzy")
-    save_bag(trace, "lap.bag")                          # .bag: rosbag1 (noetic); a Trace alone works too
+    robot.save_bag("lap")                               # a rosbag2 folder: metadata.yaml + lap.mcap (humble; profile="jazzy")
+    save_bag(trace, "lap.mcap")                         # .mcap: the MCAP file alone; .bag: rosbag1 (noetic)
 
-    trace = load_bag("lap.mcap")                        # a Trace, as run() returns it
-    trace = load_bag("lap.mcap", estimator=ekf)         # ... replayed through an estimator, offline
+    trace = load_bag("lap")                             # a Trace, as run() returns it (a folder, an .mcap or a .bag)
+    trace = load_bag("lap", estimator=ekf)              # ... replayed through an estimator, offline
+
+A rosbag2 folder is what ``ros2 bag record -s mcap -o lap`` writes and what ``ros2 bag
+play lap`` and ``ros2 bag info lap`` open as they are; an MCAP file alone opens in Foxglove
+and the ``mcap`` tool, and in ``ros2 bag`` given its storage (``ros2 bag play -s mcap lap.mcap``).
 
 ==================  =================================  ==========================================
 topic               type                               holds
@@ -62,24 +66,26 @@ from .ros.messages import (
     yaw_quaternion,
 )
 from .ros.profiles import Profile, profile_named
+from .ros.topics import CMD_VEL_TYPES, TOPIC_TYPES
 from .run import KeptScan, Observation, Trace
 from .spec import Limits
 
 __all__ = ["BagError", "Recording", "Recorder", "save_bag", "read_bag", "load_bag", "TOPICS", "REQUIRED_TOPICS"]
 
-# topic -> the canonical types it may carry
+# topic -> the canonical types it may carry (the robot's own table, turtlelab.ros.topics)
 TOPICS: dict[str, tuple[str, ...]] = {
-    "/odom": ("nav_msgs/Odometry",),
-    "/tf": ("tf2_msgs/TFMessage",),
-    "/cmd_vel": ("geometry_msgs/Twist", "geometry_msgs/TwistStamped"),
-    "/scan": ("sensor_msgs/LaserScan",),
-    "/imu": ("sensor_msgs/Imu",),
-    "/sim/ground_truth": ("nav_msgs/Odometry",),
-    "/sim/events": ("std_msgs/String",),
-    "/turtlelab/run": ("std_msgs/String",),
+    "/cmd_vel": CMD_VEL_TYPES,
+    **{topic: (TOPIC_TYPES[topic],) for topic in ("/odom", "/tf", "/scan", "/imu", "/sim/ground_truth", "/sim/events", "/turtlelab/run")},
 }
 REQUIRED_TOPICS = ("/odom", "/cmd_vel")  # a trace needs the pose and the command at each step
-_SUFFIXES = {".mcap": "rosbag2 (MCAP storage) for a ROS 2 profile", ".bag": "rosbag1 for noetic"}
+_SUFFIXES = {
+    "": "a rosbag2 folder, metadata.yaml and MCAP storage, for a ROS 2 profile",
+    ".mcap": "the MCAP storage file alone, for a ROS 2 profile",
+    ".bag": "rosbag1 for noetic",
+}
+# the rosbag2 metadata version each ROS 2 distribution's ros2 bag writes and reads: 8 (offered QoS as a
+# YAML string, Humble's form) or 9 (Jazzy's); rosbags writes these two
+_ROSBAG2_VERSION = {"humble": 8, "jazzy": 9}
 
 
 class BagError(TurtlelabError, ValueError):
@@ -225,12 +231,15 @@ def _rosbags(what: str):
 def _profile_for(path: Path, profile) -> Profile:
     suffix = path.suffix.lower()
     if suffix not in _SUFFIXES:
-        raise ConfigError(f"a bag's path must end in .mcap ({_SUFFIXES['.mcap']}) or .bag ({_SUFFIXES['.bag']}), got {str(path)!r}")
+        raise ConfigError(
+            f"a bag's path must have no suffix ({_SUFFIXES['']}), or end in .mcap ({_SUFFIXES['.mcap']}) or .bag ({_SUFFIXES['.bag']}), got {str(path)!r}"
+        )
     if profile is None:
         return profile_named("noetic" if suffix == ".bag" else "humble")
     chosen = profile_named(profile)
     if (chosen.ros_version == 1) != (suffix == ".bag"):
-        raise ConfigError(f"profile {chosen.name!r} writes {'a .bag' if chosen.ros_version == 1 else 'an .mcap'} file, but the path is {str(path)!r}")
+        what = "a .bag file" if chosen.ros_version == 1 else "a rosbag2 folder (a path without a suffix) or an .mcap file"
+        raise ConfigError(f"profile {chosen.name!r} writes {what}, but the path is {str(path)!r}")
     return chosen
 
 
@@ -238,27 +247,27 @@ def _messages(recording: Recording, profile: Profile) -> list[tuple[str, str, fl
     """(topic, canonical type, stamp [s], rosbridge dict) of every message, in time order."""
     out: list[tuple[str, str, float, dict]] = []
     for odom in recording.odometry:
-        out.append(("/odom", "nav_msgs/Odometry", odom.stamp_s, odometry_message(odom, profile)))
+        out.append(("/odom", TOPIC_TYPES["/odom"], odom.stamp_s, odometry_message(odom, profile)))
         transform = {
             "header": header_message(odom.stamp_s, "odom", profile),
             "child_frame_id": "base_footprint",
             "transform": {"translation": {"x": float(odom.pose[0]), "y": float(odom.pose[1]), "z": 0.0}, "rotation": yaw_quaternion(float(odom.pose[2]))},
         }
-        out.append(("/tf", "tf2_msgs/TFMessage", odom.stamp_s, {"transforms": [transform]}))
+        out.append(("/tf", TOPIC_TYPES["/tf"], odom.stamp_s, {"transforms": [transform]}))
     for t, v, w in recording.commands:
         out.append(("/cmd_vel", profile.cmd_vel_canonical, t, cmd_vel_message(v, w, profile, stamp_s=t)))
     for scan in recording.scans:
-        out.append(("/scan", "sensor_msgs/LaserScan", scan.stamp_s, scan_message(scan, profile)))
+        out.append(("/scan", TOPIC_TYPES["/scan"], scan.stamp_s, scan_message(scan, profile)))
     for imu in recording.imu:
-        out.append(("/imu", "sensor_msgs/Imu", imu.stamp_s, imu_message(imu, profile)))
+        out.append(("/imu", TOPIC_TYPES["/imu"], imu.stamp_s, imu_message(imu, profile)))
     for t, x, y, theta in recording.truth:
         truth = Odometry(t, np.array([x, y, theta]), 0.0, 0.0)
-        out.append(("/sim/ground_truth", "nav_msgs/Odometry", t, odometry_message(truth, profile, frame_id="world")))
+        out.append(("/sim/ground_truth", TOPIC_TYPES["/sim/ground_truth"], t, odometry_message(truth, profile, frame_id="world")))
     for event in recording.events:
         record = {"stamp_s": event.stamp_s, "kind": event.kind, **event.detail}
-        out.append(("/sim/events", "std_msgs/String", event.stamp_s, {"data": json.dumps(record, default=_plain)}))
+        out.append(("/sim/events", TOPIC_TYPES["/sim/events"], event.stamp_s, {"data": json.dumps(record, default=_plain)}))
     first = min((m[2] for m in out), default=0.0)
-    out.append(("/turtlelab/run", "std_msgs/String", first, {"data": json.dumps(recording.meta, default=_plain)}))
+    out.append(("/turtlelab/run", TOPIC_TYPES["/turtlelab/run"], first, {"data": json.dumps(recording.meta, default=_plain)}))
     out.sort(key=lambda m: m[2])  # stable: at one stamp, the order above
     return out
 
@@ -272,8 +281,10 @@ def _plain(value):
 def save_bag(run, path, *, profile: str | Profile | None = None) -> Path:
     """Write ``run`` (a Trace, a Recorder or a Recording) as a ROS bag at ``path``; returns the path.
 
-    ``.mcap``: rosbag2 with MCAP storage, one file (profile "humble" by default, or "jazzy");
-    ``.bag``: rosbag1 (profile "noetic"). An existing file at ``path`` is replaced.
+    No suffix: a rosbag2 folder, ``metadata.yaml`` and ``<name>.mcap``, what ``ros2 bag``
+    opens (profile "humble" by default, or "jazzy"); ``.mcap``: the MCAP file alone (the same
+    profiles); ``.bag``: rosbag1 (profile "noetic"). An existing bag at ``path`` is replaced
+    (a folder only when it is a rosbag2 bag: a folder of anything else is refused).
     """
     _rosbags("writing a ROS bag")
     from .ros.serialization import ros_type_name, serialize, typestore
@@ -290,9 +301,14 @@ def save_bag(run, path, *, profile: str | Profile | None = None) -> Path:
         raise ConfigError(f"run must be a Trace, a Recorder or a Recording, got {type(run).__name__}")
     store = typestore(chosen)
     messages = _messages(recording, chosen)
-    if path.is_dir():
-        raise ConfigError(f"{str(path)!r} is a folder; give a file name ending in .mcap or .bag")
+    folder_bag = path.suffix == ""
+    if path.is_dir() and not (folder_bag and _is_rosbag2_folder(path)):
+        raise ConfigError(f"{str(path)!r} is a folder, not a rosbag2 bag; give a new name (a rosbag2 folder), or a file name ending in .mcap or .bag")
+    if path.exists() and not path.is_dir() and folder_bag:
+        raise ConfigError(f"{str(path)!r} is a file; a rosbag2 bag is a folder: give a new name")
     path.parent.mkdir(parents=True, exist_ok=True)
+    if path.is_dir():
+        shutil.rmtree(path)
     path.unlink(missing_ok=True)
 
     def write_all(writer, add):
@@ -313,16 +329,27 @@ def save_bag(run, path, *, profile: str | Profile | None = None) -> Path:
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.rosbag2.writer import CompressionFormat, CompressionMode
 
-    # rosbags writes a rosbag2 folder (metadata.yaml + one .mcap); the .mcap alone is the bag every tool opens
-    with tempfile.TemporaryDirectory(dir=path.parent) as scratch:
-        folder = Path(scratch) / path.stem
-        writer = Writer(folder, version=Writer.VERSION_LATEST, storage_plugin=StoragePlugin.MCAP)
+    def write_folder(folder: Path) -> None:
+        # a rosbag2 folder: metadata.yaml and one .mcap, in the metadata version of the profile's ros2 bag
+        writer = Writer(folder, version=_ROSBAG2_VERSION.get(chosen.name, Writer.VERSION_LATEST), storage_plugin=StoragePlugin.MCAP)
         writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)  # zstd chunks, as `ros2 bag record` writes them
         with writer:
             write_all(writer, lambda w, topic, msgtype: w.add_connection(topic, msgtype, typestore=store))
-        (mcap_file,) = folder.glob("*.mcap")
-        shutil.move(str(mcap_file), path)
+
+    # written aside and moved into place: a failure leaves no half bag behind
+    with tempfile.TemporaryDirectory(dir=path.parent) as scratch:
+        folder = Path(scratch) / (path.name if folder_bag else path.stem)
+        write_folder(folder)
+        if folder_bag:
+            shutil.move(str(folder), path)
+        else:
+            (mcap_file,) = folder.glob("*.mcap")
+            shutil.move(str(mcap_file), path)
     return path
+
+
+def _is_rosbag2_folder(path: Path) -> bool:
+    return (path / "metadata.yaml").is_file()
 
 
 # ----- reading -------------------------------------------------------------------------------------------
@@ -338,6 +365,8 @@ def read_bag(path) -> Recording:
     path = Path(path)
     if not path.exists():
         raise ConfigError(f"no bag at {str(path)!r}")
+    if path.is_dir() and not _is_rosbag2_folder(path):
+        raise ConfigError(f"{str(path)!r} is a folder without a metadata.yaml: not a rosbag2 bag")
     if path.suffix.lower() == ".bag":
         from rosbags.rosbag1 import Reader
     else:
@@ -350,7 +379,7 @@ def read_bag(path) -> Recording:
         canonical = {}
         for topic, msgtype in types.items():
             if topic in TOPICS:
-                short = msgtype.replace("/msg/", "/")
+                short = profile_named("humble").canonical_type(msgtype)  # pkg/Type; rosbags spells ROS 1 types pkg/msg/Type too
                 if short not in TOPICS[topic]:
                     raise BagError(f"{path.name}: topic {topic} has type {msgtype}; expected {' or '.join(TOPICS[topic])}")
                 canonical[topic] = short

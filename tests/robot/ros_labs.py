@@ -4,7 +4,8 @@ The notebook runs in a fresh kernel (a pytest subprocess) with only the environm
 ``TURTLELAB_BACKEND=ros`` and ``TURTLELAB_ROS_PORT`` of a virtual robot served by this
 process, ``real_time_factor`` times faster than real time (it then publishes /clock, and the
 ros backend follows it). ``ground_truth`` lets the lab's guarded judgements read the
-simulator's truth over ROS (``TURTLELAB_ROS_GROUND_TRUTH``).
+simulator's truth over ROS (``TURTLELAB_ROS_GROUND_TRUTH``). ``lidar`` is the virtual robot's
+("lds01", the default, or "lds02").
 """
 
 from __future__ import annotations
@@ -22,10 +23,10 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def run_notebook_on_ros(
     notebook: Path, world: str, tmp_path: Path, *, profile: str = "humble", real_time_factor: float = 1.0, ground_truth: bool = False,
-    connects: bool = True,
+    connects: bool = True, lidar: str = "lds01",
 ) -> subprocess.CompletedProcess:
     """Run ``notebook`` under nbval against a virtual robot; with ``connects``, fails unless the kernel really connected to it."""
-    with VirtualTurtleBot(world=world, profile=profile, port=0, seed=1, real_time_factor=real_time_factor) as bot:
+    with VirtualTurtleBot(world=world, profile=profile, port=0, seed=1, real_time_factor=real_time_factor, lidar=lidar) as bot:
         env = dict(os.environ, TURTLELAB_BACKEND="ros", TURTLELAB_ROS_HOST="127.0.0.1", TURTLELAB_ROS_PORT=str(bot.port))
         env["TURTLELAB_ROS_GROUND_TRUTH"] = "1" if ground_truth else "0"
         env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))

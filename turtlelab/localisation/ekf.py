@@ -154,6 +154,9 @@ class EkfHistory:
         return np.sqrt(np.einsum("nii->ni", self.P))
 
 
+_SAME_MOMENT_S = 1e-9  # stamps closer than this are one moment (a bag keeps whole nanoseconds)
+
+
 class Ekf:
     """EKF localisation of a Burger against a known map of posts.
 
@@ -324,7 +327,8 @@ class Ekf:
             if self.motion == "odometry" and arc is None:
                 arc = arc_from_poses(pose_array("pose_before", self._last_odometry_pose), pose_array("pose_after", obs.odometry.pose))
             d, dtheta = arc if self.motion == "odometry" else (self._last_command[0] * dt, self._last_command[1] * dt)
-            if new_scan and self._last_t_s < scan.stamp_s < t:
+            # a scan stamped within a nanosecond of now is now (the LDS-01's on the simulator: k * 0.2 s against a sum of 0.1 s steps)
+            if new_scan and self._last_t_s < scan.stamp_s < t - _SAME_MOMENT_S:
                 before_scan = (scan.stamp_s - self._last_t_s) / dt
             # an arc of constant curvature split at a fraction f: the first part is (f d, f dtheta)
             self.predict(before_scan * d, before_scan * dtheta, before_scan * dt)

@@ -41,22 +41,16 @@ from ..readings import Odometry
 from ..ros.definitions import default_message, float32
 from ..ros.messages import GRAVITY_MPS2, cmd_vel_from_message, header_message, imu_message, odometry_message, scan_message, stamp_message
 from ..ros.profiles import Profile
+from ..ros.topics import TOPIC_TYPES
 from .clock import CLOCK_HZ, Rates
 from .firmware import Firmware
 from .robot import SimRobot
 
 __all__ = ["TurtleBotNode", "PUBLISHED_TOPICS"]
 
-# topic -> canonical type of what the robot publishes; /cmd_vel is the profile's
+# topic -> canonical type of what the robot publishes (turtlelab.ros.topics); /cmd_vel is the profile's
 PUBLISHED_TOPICS = {
-    "/scan": "sensor_msgs/LaserScan",
-    "/odom": "nav_msgs/Odometry",
-    "/imu": "sensor_msgs/Imu",
-    "/joint_states": "sensor_msgs/JointState",
-    "/battery_state": "sensor_msgs/BatteryState",
-    "/sim/ground_truth": "nav_msgs/Odometry",
-    "/sim/events": "std_msgs/String",
-    "/clock": "rosgraph_msgs/Clock",
+    topic: TOPIC_TYPES[topic] for topic in ("/scan", "/odom", "/imu", "/joint_states", "/battery_state", "/sim/ground_truth", "/sim/events", "/clock")
 }
 _BATTERY_FULL_V, _BATTERY_EMPTY_V, _BATTERY_DRAIN_VPS = 12.4, 11.0, 1.0e-4  # the simulator's stand-in
 _BATTERY_DESIGN_CAPACITY_AH = 1.8  # the Burger's 11.1 V 1800 mAh LiPo

@@ -39,6 +39,7 @@ import numpy as np
 from ..errors import ConfigError, MissingExtraError
 from ..ros.messages import yaw_from_quaternion
 from ..ros.profiles import Profile, profile_named
+from ..ros.topics import TOPIC_TYPES
 from .clock import run_in_real_time
 from .node import PUBLISHED_TOPICS, TurtleBotNode
 from .rosbridge import Graph, InputTooLong, Session
@@ -349,7 +350,7 @@ class VirtualTurtleBot:
             if name != "/clock" or self._node.publish_clock:
                 graph.add_topic(name, type_name)
         graph.add_service("/sim/reset", "std_srvs/Empty", self._on_reset)
-        graph.add_topic("/sim/place", "geometry_msgs/Pose", on_message=self._on_place)
+        graph.add_topic("/sim/place", TOPIC_TYPES["/sim/place"], on_message=self._on_place)
         return graph
 
     def _on_place(self, message: dict) -> None:

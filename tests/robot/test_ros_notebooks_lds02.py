@@ -1,0 +1,28 @@
+"""The labs that read scans, on the ros backend against a virtual TurtleBot3 with the LDS-02 (LD08).
+
+As ``test_ros_notebooks.py`` (see ``ros_labs.py``), with the LiDAR a Burger ships with since
+about 2022: 240-260 beams a revolution, a 5-6 Hz rate that wobbles, NaN for no return, and
+the LD08 driver's LaserScan header (0-100 m). A lab passes only if nothing in it assumes 360
+beams, 1 deg steps, 5 Hz or a 3.5 m range. ``LDS02_LABS``: lab -> (world, profile, real-time
+factor, ground truth over ROS), as in that file's table.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("roslibpy", reason="the ros backend needs roslibpy (the ros extra)")
+pytest.importorskip("nbval", reason="notebooks run under nbval (the test extra)")
+from ros_labs import check_lab  # noqa: E402
+
+pytestmark = pytest.mark.slow  # whole labs over ROS: the full suite runs them, the newest interpreter's unit run does not
+
+LDS02_LABS = {
+    "01_frames.ipynb": ("square", "humble", 4.0, False),  # every beam to the world, the returns on the walls
+}
+
+
+@pytest.mark.parametrize("name", LDS02_LABS)
+def test_lab_runs_unchanged_with_the_lds02(name, tmp_path):
+    world, profile, rate, truth = LDS02_LABS[name]
+    check_lab(name, world, tmp_path, profile=profile, real_time_factor=rate, ground_truth=truth, lidar="lds02")
