@@ -253,3 +253,12 @@ def test_the_virtual_lds01_keeps_its_drivers_header():
         assert (m["range_min"], m["range_max"]) == (float32(0.12), float32(3.5)) and m["scan_time"] == float32(0.2)
         assert not any(math.isnan(r) for r in m["ranges"])
     assert sum(m["ranges"].count(0.0) for m in messages) > 0  # its dropouts read 0.0
+
+
+def test_serve_takes_the_lidar_by_name(capsys):
+    from turtlelab.cli import main
+
+    with pytest.raises(SystemExit) as exit_info:
+        main(["serve", "--lidar", "lds03"])
+    assert exit_info.value.code == 2
+    assert "argument --lidar: invalid choice: 'lds03' (choose from" in capsys.readouterr().err
