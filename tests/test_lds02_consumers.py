@@ -124,3 +124,12 @@ def test_scan_matching_slam_follows_the_truth_with_lds02_scans():
         slam_error.append(math.hypot(*(pose[:2] - truth[:2])))
     assert len(slam.steps) >= 25  # one update per LDS-02 revolution, 5-6 a second
     assert max(slam_error) < 0.03 and slam_error[-1] < odometry_error[-1]
+
+
+@pytest.mark.parametrize("method", ["report", "bay"])
+def test_both_parkers_park_with_the_lds02(method):
+    from turtlelab.sim.parking import run_parking
+
+    trace, outcome, _ = run_parking(method, seed=1, lidar="lds02")
+    assert outcome.success, outcome
+    assert not [e for e in trace.events if e.kind == "collision"]

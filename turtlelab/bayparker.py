@@ -391,7 +391,7 @@ class BayParker:
         return self.limits.clamp(0.0, self.tuning.turn_gain_per_s * error)
 
     def _look(self, obs, fresh):
-        if obs.t_s - self._phase_t < self.tuning.look_revolutions * self.lidar.period_s - 1e-9:
+        if obs.t_s - self._phase_t < self.tuning.look_revolutions * self.lidar.longest_period_s - 1e-9:
             return 0.0, 0.0
         obs.keep_scan("look")
         self._enter(Phase.DRIVE, obs.t_s)
@@ -433,7 +433,7 @@ class BayParker:
         if abs(wrap_angle(self.bay[2] - pose[2])) > tu.heading_tol_rad:
             self._phase_t = obs.t_s
             return self._turn_to(self.bay[2], pose)
-        if obs.t_s - self._phase_t < tu.look_revolutions * self.lidar.period_s - 1e-9:
+        if obs.t_s - self._phase_t < tu.look_revolutions * self.lidar.longest_period_s - 1e-9:
             return 0.0, 0.0
         if self._goal_gap_m > max(tu.predock_gaps_m[:4]) and self.fixes.agreeing >= tu.fixes_to_dock and not self._viewed:
             self._viewed = True  # seen from a viewpoint: now plan to the nearer pre-dock pose

@@ -156,8 +156,16 @@ class LidarSpec:
 
     @property
     def period_s(self) -> float:
-        """Time of one revolution [s]."""
+        """Time of one revolution at the nominal rate [s]."""
         return 1.0 / self.rate_hz
+
+    @property
+    def longest_period_s(self) -> float:
+        """The longest a revolution takes [s]: at the slowest rate of ``rate_range_hz`` (a steady LiDAR: ``period_s``).
+
+        Waiting k of these holds at least k whole revolutions, whatever the unit's own rate.
+        """
+        return 1.0 / (self.rate_hz if self.rate_range_hz is None else self.rate_range_hz[0])
 
     def range_sigma_m(self, range_m: np.ndarray) -> np.ndarray:
         """Standard deviation of the range noise at each true range [m]."""

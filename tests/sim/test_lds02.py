@@ -86,6 +86,7 @@ def test_the_lds02_numbers_are_the_datasheets():
     assert math.isnan(LDS02.invalid_value)
     assert LDS02.beams_per_revolution == (240, 260) and LDS02.rate_range_hz == (5.0, 6.0)
     assert LDS02.header_range_m == (0.0, 100.0)  # what the LD08's driver writes
+    assert LDS02.longest_period_s == 0.2 and LDS01.longest_period_s == LDS01.period_s == 0.2  # the slowest LDS-02 turns at 5 Hz
     # +-10 mm up to 0.3 m, +-3 % beyond, read as +-2 sigma
     assert LDS02.range_sigma_m(np.array([0.2, 2.0])) == pytest.approx([0.005, 0.03])
 

@@ -191,16 +191,17 @@ def run_parking(
     box: SearchBox = SearchBox(),
     max_time_s: float = 60.0,
     shift_target=None,
+    lidar="lds01",
 ) -> tuple[Trace, ParkingOutcome, object]:
     """Run ``method`` in ``world`` (the truth) with the map ``nominal`` (default: the same world).
 
     Returns (trace, outcome, controller); the controller keeps what it decided on the way.
-    ``shift_target``: see ``make_parker``.
+    ``shift_target``: see ``make_parker``; ``lidar``: the simulated robot's ("lds01" or "lds02").
     """
     world = world if isinstance(world, World) else load_world(world)
     nominal = world if nominal is None else nominal if isinstance(nominal, World) else load_world(nominal)
     parker = make_parker(method, nominal, bay=bay, box=box, shift_target=shift_target)
-    robot = SimRobot(world, seed=seed, noise=noise)
+    robot = SimRobot(world, seed=seed, noise=noise, lidar=lidar)
 
     # a touch already fails the park: end the run there rather than push on to the timeout
     trace = run(robot, parker, dt_s=0.1, max_time_s=max_time_s, stop_on_collision=True)
