@@ -6,9 +6,10 @@ the LD08 driver's LaserScan header (0-100 m). A lab passes only if nothing in it
 beams, 1 deg steps, 5 Hz or a 3.5 m range. ``LDS02_LABS``: lab -> (world, profile, real-time
 factor, ground truth over ROS), as in that file's table. Only lab 01 runs here, the cheapest
 lab that reads every beam: labs 03 (stop-and-scan) and 04 (the EKF on the posts) pass this
-way too, at 2 and 4 times real time, but cost two to three times as much; all seven labs
-pass on the simulator backend with ``TURTLELAB_LIDAR=lds02``, and every scan consumer is
-tested on LDS-02 scans in ``tests/test_lds02_consumers.py``.
+way too, at 2 and 4 times real time, but cost two to three times as much. The labs that
+connect() (01-04, 07) pass on the simulator backend with ``TURTLELAB_LIDAR=lds02``, and every
+scan consumer, the two parkers included, is tested on LDS-02 scans in
+``tests/test_lds02_consumers.py``.
 """
 
 from __future__ import annotations
