@@ -18,7 +18,7 @@ from turtlelab import move_to, run
 from turtlelab.errors import ConfigError
 from turtlelab.geometry import distance_to_shapes_m
 from turtlelab.live import LiveView, read_frame
-from turtlelab.live.view import encode
+from turtlelab.live.view import encode, scan_view_range_m
 from turtlelab.sim import SimRobot
 
 from live_page import Recorder, rotate, wait_until
@@ -185,3 +185,22 @@ def test_a_failing_watcher_is_logged_and_the_loop_goes_on(caplog):
 
 def test_the_lazy_import_keeps_turtlelab_light():
     assert turtlelab.live.view is not None  # loaded on first use
+
+
+def test_the_robot_frame_panel_grows_to_show_an_lds02_s_far_returns(tmp_path):
+    # a hall 7 m long: the LDS-01 (3.5 m) would not see its far wall, the LDS-02 (8 m) does
+    hall = tmp_path / "hall.toml"
+    hall.write_text('name = "hall"\narena = [7.0, 2.0]\nstart = { x = 0.5, y = 1.0, heading_deg = 0 }\n')
+    view = LiveView(SimRobot(hall, lidar="lds02", noise=False, seed=0))
+    assert view.range_max_m == 3.5  # the LDS-01's reach until a return lies beyond
+    Recorder(view)
+    view.attach()
+    farthest_m = np.max(np.hypot(*read_frame(view.robot).scan_R.T))
+    assert 6.0 < farthest_m < 7.0  # the far wall, 6.5 m ahead of the axle
+    assert view.range_max_m == 7.0  # the next ring past it
+    view.close()
+
+
+@pytest.mark.parametrize("shown_m, farthest_m, expected_m", [(3.5, 2.0, 3.5), (3.5, 3.5, 3.5), (3.5, 3.51, 4.0), (4.0, 7.9, 8.0), (8.0, 1.0, 8.0)])
+def test_the_panel_s_reach_covers_the_farthest_return_and_never_shrinks(shown_m, farthest_m, expected_m):
+    assert scan_view_range_m(shown_m, farthest_m) == expected_m

@@ -3,7 +3,9 @@
 ``turtlelab.live.view(robot)`` shows, in a Jupyter front end, and keeps showing while a cell
 runs ``run(robot, ...)`` or a hand-written loop, or while the robot stands:
 
-- the scan in the robot frame (range rings every 0.5 m, the footprint, forward to the right);
+- the scan in the robot frame (range rings every 0.5 m, the footprint, forward to the right),
+  out to 3.5 m (the LDS-01's range) and further, in steps of 0.5 m, as soon as a return lies
+  beyond (an LDS-02 sees up to 8 m);
 - the world: its shapes where a map is known, the odometry path and pose with the scan
   drawn from it, and on the simulator the ground truth (path and footprint) beside it;
 - the command last sent, as bars against the robot's limits (v, w and each wheel);
@@ -47,6 +49,7 @@ __all__ = ["LiveView", "view", "clock_runs_by_itself"]
 
 _CLOCK_PROBE_S = 0.02
 _FALL_BEHIND_S = 0.5  # pacing: further behind the wall clock than this, start pacing afresh
+_RING_M = 0.5  # the range rings of the robot-frame panel (view.js draws them as often) [m]
 
 
 def _anywidget():
@@ -241,6 +244,8 @@ class LiveView(anywidget.AnyWidget):
         with self._lock:
             frame, path, events = self._frame, self._path, self._events
             self._path, self._events = [], []
+        if frame is not None and len(frame.scan_R):
+            self.range_max_m = scan_view_range_m(self.range_max_m, float(np.max(np.hypot(*frame.scan_R.T))))
         content, buffers = encode(frame, path, events, self.robot.last_command, clear=clear)
         self.last_message = (content, buffers)
         self.frames_sent += 1
@@ -262,6 +267,12 @@ class LiveView(anywidget.AnyWidget):
         bundle = dict(bundle)
         bundle["text/plain"] = f"live view of {self.title} (shows in JupyterLab, Notebook 7 or VS Code)"
         return bundle
+
+
+def scan_view_range_m(shown_m: float, farthest_m: float) -> float:
+    """The robot-frame panel's reach [m]: what it shows, grown to the next 0.5 m ring past the
+    farthest return; it never shrinks, so the rings stay put once the room has been seen."""
+    return max(shown_m, math.ceil(farthest_m / _RING_M) * _RING_M)
 
 
 def encode(frame: Frame | None, path: list[list[float]], events: list[Event], command, *, clear: bool = False) -> tuple[dict, list[bytes]]:
