@@ -422,7 +422,10 @@ class BayParker:
             return 0.0, 0.0
         if abs(step.heading_error_rad) > tu.turn_in_place_rad:
             return 0.0, step.w_radps  # turn in place first: the footprint stays inside its circle
-        return step.v_mps, step.w_radps
+        # the last centimetres no slower than docking creeps: v = k_x x_R falls below the 0.01 m/s a
+        # ROS 2 TurtleBot3 resolves (its node truncates to that step), and the robot would stand short
+        v_mps = max(step.v_mps, tu.dock_min_mps) if last else step.v_mps
+        return v_mps, step.w_radps
 
     def _align(self, obs, fresh):
         tu, pose = self.tuning, obs.pose

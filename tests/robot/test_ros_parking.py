@@ -4,9 +4,11 @@ The virtual TurtleBot3 serves the parking world faster than real time; ``turtlel
 ("ros", ..., world="parking") gives the robot, as a lab's ``connect()`` does with
 ``TURTLELAB_BACKEND=ros``, and ``turtlelab.run`` drives the parker on it: the report's
 method with its scan offsets (lab 05's) along its path. The park is judged on the simulator's
-ground truth, asked for over ROS (``ground_truth=True``). Our bay parker is not tested here:
-over ROS its perception and planning take wall time the deadman does not leave it on a loaded
-machine, and it did not park reliably in the time a test allows.
+ground truth, asked for over ROS (``ground_truth=True``). Our bay parker parks over ROS in
+lab 06 (``test_ros_notebooks.py``); here it parks through a ROS 2 TurtleBot3's command path
+(the firmware of the virtual robot: truncation to 0.01 m/s and 0.01 rad/s, the clamps) on the
+simulator backend, where nothing else differs: the commands it ends its approach with must
+not fall below what the robot resolves.
 """
 
 from __future__ import annotations
@@ -22,6 +24,8 @@ from turtlelab import run
 pytest.importorskip("roslibpy", reason="the ros backend needs roslibpy (the ros extra)")
 pytest.importorskip("websockets", reason="the virtual TurtleBot3 needs websockets (the ros extra)")
 from turtlelab.robot import SimulatorOptionWarning  # noqa: E402
+from turtlelab.ros.profiles import profile_named  # noqa: E402
+from turtlelab.sim.firmware import Firmware  # noqa: E402
 from turtlelab.sim.parking import judge_parking, make_parker  # noqa: E402
 from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
 
@@ -52,3 +56,19 @@ def test_the_reports_parker_steers_on_its_offsets_into_the_bay_over_ros():
     assert outcome.parked and not outcome.collided and outcome.min_clearance_m > 0
     # its heading ends near the 10 degree tolerance (on the simulator too, half of the perturbed cases fail)
     assert abs(outcome.heading_error_rad) < math.radians(15)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_bay_parker_parks_through_a_ros2_turtlebots_command_resolution(seed):
+    firmware, parker = Firmware(profile_named("humble")), make_parker("bay", WORLD)
+
+    def through_the_firmware(obs):
+        command = parker(obs)
+        return None if command is None else firmware.execute(*command)
+
+    with turtlelab.connect("sim", world="parking", seed=seed) as robot:
+        trace = run(robot, through_the_firmware, dt_s=0.1, max_time_s=60.0, stop_on_collision=True)
+    outcome = judge_parking(trace, WORLD, method="bay")
+    # v = k_x x_R below 0.01 m/s truncates to zero: a parker that creeps that slowly stands short of its pre-dock pose
+    assert outcome.success, outcome.row()
+    assert [name for _, name in parker.phases][-1] == "done" and outcome.duration_s < 45.0
