@@ -8,6 +8,7 @@ robot's seconds, and a robot without /clock (a real one) keeps wall time.
 
 from __future__ import annotations
 
+import threading
 import time
 
 import numpy as np
@@ -119,6 +120,21 @@ def test_a_frozen_clock_stops_the_robot_like_a_stale_sensor(make_robot):
         robot.drive(0.1, 0.0)
     with pytest.raises(SensorTimeoutError, match="/clock has been silent"):
         robot.sleep(0.1)
+
+
+def test_a_sleep_after_a_long_computation_waits_for_the_clock_still_queued():
+    from turtlelab.robot.clock import SimClock
+
+    clock = SimClock()
+    clock.on_message({"clock": {"sec": 10, "nanosec": 0}})
+    time.sleep(0.3)  # the program computed (or was not run) for longer than the timeout below
+    late = threading.Timer(0.05, clock.on_message, [{"clock": {"sec": 10, "nanosec": 200_000_000}}])
+    late.start()
+    clock.sleep(0.1, timeout_s=0.2)  # the clock's messages arrive once the receiver runs again: no silence
+    assert clock.now_s() == pytest.approx(10.2)
+    with pytest.raises(TimeoutError, match="silent"):
+        clock.sleep(0.1, timeout_s=0.2)  # nothing more comes: silent for 0.2 s of this wait
+    late.join()
 
 
 def test_use_sim_time_can_be_refused_or_required(make_robot):

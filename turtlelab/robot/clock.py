@@ -83,11 +83,17 @@ class SimClock:
         return time.monotonic() - self._heard_at_wall_s
 
     def sleep(self, dt_s: float, timeout_s: float = math.inf) -> None:
-        """Return once /clock reads ``dt_s`` later than now; TimeoutError if it stays silent ``timeout_s`` of wall time."""
+        """Return once /clock reads ``dt_s`` later than now; TimeoutError if it stays silent ``timeout_s`` of wall time.
+
+        The silence is counted while this sleep waits: a program that computed for longer than
+        ``timeout_s`` (or a process the machine did not run for a while) has its /clock messages
+        still queued, and they get their ``timeout_s`` to arrive before the clock counts as gone.
+        """
+        waiting_since_s = time.monotonic()
         with self._changed:
             until_s = self.now_s() + dt_s
             while self._now_s < until_s:
-                silent_s = self.silent_s()
+                silent_s = time.monotonic() - max(self._heard_at_wall_s, waiting_since_s)
                 if silent_s > timeout_s:
                     raise TimeoutError(f"/clock has been silent for {silent_s:.2f} s (limit {timeout_s:g} s): is the simulator paused or gone?")
                 self._changed.wait(min(0.05, max(1e-3, timeout_s - silent_s)))
