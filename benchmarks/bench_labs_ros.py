@@ -1,6 +1,6 @@
 """Each lab over ROS (the virtual TurtleBot3 in simulated time) against the same lab on the simulator backend.
 
-    python benchmarks/bench_labs_ros.py                 # every lab, the rates of the CI table
+    python benchmarks/bench_labs_ros.py                 # every lab, as CI runs it (tests/robot/ros_lab_table.py)
     python benchmarks/bench_labs_ros.py 03 06 --rounds 2
 
 Each lab runs as CI runs it: a fresh kernel under nbval (``pytest --nbval-lax``), once with
@@ -28,19 +28,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tests" / "robot"))  # the lab table the tests run
 
+from ros_lab_table import ROS2_LABS as LABS  # noqa: E402
 from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
-
-# lab -> (world served, profile, real_time_factor, ground truth over ROS): as tests/robot/test_ros_notebooks.py, with labs 06 and 07 at 2x
-LABS = {
-    "01_frames.ipynb": ("square", "jazzy", 4.0, True),
-    "02_move_to.ipynb": ("empty", "humble", 4.0, True),
-    "03_square.ipynb": ("square", "humble", 4.0, True),
-    "04_ekf.ipynb": ("square", "humble", 4.0, False),
-    "05_scan_offsets.ipynb": ("empty", "humble", 1.0, False),
-    "06_parking.ipynb": ("parking", "humble", 2.0, False),
-    "07_mapping.ipynb": ("parking", "humble", 2.0, False),
-}
 
 
 def cpu_s() -> float:
@@ -51,14 +42,14 @@ def cpu_s() -> float:
 
 def run_lab(name: str, backend: str) -> tuple[float, float]:
     """(wall s, cpu s) of one run of lab ``name`` under nbval on ``backend``."""
-    world, profile, rate, truth = LABS[name]
+    lab = LABS[name]
     env = dict(os.environ, TURTLELAB_BACKEND=backend, TURTLELAB_QUICK="1")
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
     command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-n0", "--nbval-lax", "--rootdir", str(ROOT), str(ROOT / "labs" / name)]
     bot = None
     if backend == "ros":
-        bot = VirtualTurtleBot(world=world, profile=profile, port=0, seed=1, real_time_factor=rate).start()
-        env.update(TURTLELAB_ROS_HOST="127.0.0.1", TURTLELAB_ROS_PORT=str(bot.port), TURTLELAB_ROS_GROUND_TRUTH="1" if truth else "0")
+        bot = VirtualTurtleBot(world=lab.world, profile=lab.profile, port=0, seed=1, real_time_factor=lab.real_time_factor).start()
+        env.update(TURTLELAB_ROS_HOST="127.0.0.1", TURTLELAB_ROS_PORT=str(bot.port), TURTLELAB_ROS_GROUND_TRUTH="1" if lab.ground_truth else "0")
     wall0, cpu0 = time.monotonic(), cpu_s()
     try:
         with tempfile.TemporaryDirectory() as cwd:
@@ -88,7 +79,7 @@ def main() -> None:
     print(f"{'lab':24s} {'profile':>7s} {'rate':>5s} {'sim wall':>9s} {'ros wall':>9s} {'ratio':>6s} {'sim cpu':>8s} {'ros cpu':>8s} {'ratio':>6s}")
     totals = {"sim": [0.0, 0.0], "ros": [0.0, 0.0]}
     for name in names:
-        _, profile, rate, _ = LABS[name]
+        profile, rate = LABS[name].profile, LABS[name].real_time_factor
         med = {b: [statistics.median(s[i] for s in samples[name, b]) for i in (0, 1)] for b in ("sim", "ros")}
         for b in med:
             totals[b][0] += med[b][0]

@@ -1,4 +1,4 @@
-"""Helpers for the live view's tests: a recorder that stands in for the page, and small oracles."""
+"""Helpers for the live view's tests (a recorder that stands in for the page, small oracles) and for waiting on a robot."""
 
 from __future__ import annotations
 

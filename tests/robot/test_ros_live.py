@@ -19,18 +19,14 @@ from turtlelab.live import LiveView, TeleopPanel
 
 pytest.importorskip("roslibpy", reason="the ros backend needs roslibpy (the ros extra)")
 pytest.importorskip("websockets", reason="the virtual TurtleBot3 needs websockets (the ros extra)")
-from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
 
 from live_page import Recorder, rotate, wait_until  # noqa: E402
 
 
 @pytest.fixture
-def bot_and_robot():
-    bot = VirtualTurtleBot(world="square", profile="humble", port=0, real_time_factor=1.0, seed=0).start()
-    robot = turtlelab.connect("ros", port=bot.port)
-    yield bot, robot
-    robot.close()
-    bot.stop()
+def bot_and_robot(serve, connect):
+    bot = serve(world="square", seed=0)  # real time: the view's and the panel's clocks are the wall clock
+    return bot, connect(bot)
 
 
 def test_the_view_shows_a_standing_robot_scan_by_scan(bot_and_robot):

@@ -9,6 +9,7 @@ stays in wall time. ``test_ros_sim_time.py`` tests the client following /clock.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import re
@@ -29,44 +30,15 @@ pytest.importorskip("roslibpy", reason="the ros backend needs roslibpy (the ros 
 pytest.importorskip("websockets", reason="the virtual TurtleBot3 needs websockets (the ros extra)")
 from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
 
+from live_page import wait_until  # noqa: E402
+
 SPEEDUP = 4.0
 
 
 @pytest.fixture
-def serve():
-    bots = []
-
-    def start(world="empty", profile="humble", port=0, real_time_factor=SPEEDUP, publish_clock=False, **options):
-        bot = VirtualTurtleBot(world=world, profile=profile, port=port, real_time_factor=real_time_factor, publish_clock=publish_clock, **options).start()
-        bots.append(bot)
-        return bot
-
-    yield start
-    for bot in bots:
-        bot.stop()
-
-
-@pytest.fixture
-def connect():
-    robots = []
-
-    def make(bot, **options):
-        robot = turtlelab.connect("ros", port=bot.port, **options)
-        robots.append(robot)
-        return robot
-
-    yield make
-    for robot in robots:
-        robot.close()
-
-
-def wait_until(condition, timeout_s=3.0):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.01)
-    return False
+def serve(serve):
+    """Servers faster than real time and without /clock, as a real robot (see the module docstring); a test may ask otherwise."""
+    return functools.partial(serve, real_time_factor=SPEEDUP, publish_clock=False)
 
 
 def is_driving(bot, duration_s=0.3):
