@@ -7,7 +7,8 @@ Each lab runs as CI runs it: a fresh kernel under nbval (``pytest --nbval-lax``)
 ``TURTLELAB_BACKEND=sim`` and once with ``TURTLELAB_BACKEND=ros`` against a virtual robot
 served by this process at the lab's ``real_time_factor``, interleaved round by round. The
 table gives wall seconds (median), the CPU seconds of kernel and server together, and the
-ratio ros / sim of each. A lab that fails on either backend stops the script with its output.
+ratio ros / sim of each, and how many runs passed on each backend (a failing run is said, with
+its failed cells, and timed all the same).
 
 The peer is the lab on the simulator backend: the same cells, the same kernel start-up; the
 difference is the driving, which over ROS takes the robot's time divided by the rate (plus
@@ -30,9 +31,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests" / "robot"))  # the lab table the tests run
 
-from ros_lab_table import ROS2_LABS as LABS  # noqa: E402
+from ros_lab_table import BY_HAND_LABS, ROS2_LABS  # noqa: E402
 from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
 
+LABS = dict(sorted({**ROS2_LABS, **BY_HAND_LABS}.items()))  # CI's labs and lab 06
 
 def cpu_s() -> float:
     """CPU seconds of this process (the server) and its finished children (the kernels)."""
@@ -41,7 +43,7 @@ def cpu_s() -> float:
 
 
 def run_lab(name: str, backend: str) -> tuple[float, float]:
-    """(wall s, cpu s) of one run of lab ``name`` under nbval on ``backend``."""
+    """(wall s, cpu s, passed) of one run of lab ``name`` under nbval on ``backend``."""
     lab = LABS[name]
     env = dict(os.environ, TURTLELAB_BACKEND=backend, TURTLELAB_QUICK="1")
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
@@ -58,9 +60,10 @@ def run_lab(name: str, backend: str) -> tuple[float, float]:
         if bot is not None:
             bot.stop()
     wall, cpu = time.monotonic() - wall0, cpu_s() - cpu0
-    if result.returncode != 0:
-        raise SystemExit(f"{name} failed on the {backend} backend:\n{result.stdout[-4000:]}{result.stderr[-2000:]}")
-    return wall, cpu
+    if result.returncode != 0:  # said, and counted in the table, but the other labs still run
+        failed = [line for line in result.stdout.splitlines() if line.startswith(("E ", "FAILED"))]
+        print(f"{name} failed on the {backend} backend:\n" + "\n".join(failed[-12:]), file=sys.stderr, flush=True)
+    return wall, cpu, result.returncode == 0
 
 
 def main() -> None:
@@ -76,17 +79,18 @@ def main() -> None:
                 samples[name, backend].append(run_lab(name, backend))
                 print(f"  round {r + 1}: {name} on {backend}: {samples[name, backend][-1][0]:.1f} s", file=sys.stderr, flush=True)
     print(f"load average at the end: {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
-    print(f"{'lab':24s} {'profile':>7s} {'rate':>5s} {'sim wall':>9s} {'ros wall':>9s} {'ratio':>6s} {'sim cpu':>8s} {'ros cpu':>8s} {'ratio':>6s}")
+    print(f"{'lab':24s} {'profile':>7s} {'rate':>5s} {'sim wall':>9s} {'ros wall':>9s} {'ratio':>6s} {'sim cpu':>8s} {'ros cpu':>8s} {'ratio':>6s} {'passed sim/ros':>14s}")
     totals = {"sim": [0.0, 0.0], "ros": [0.0, 0.0]}
     for name in names:
         profile, rate = LABS[name].profile, LABS[name].real_time_factor
         med = {b: [statistics.median(s[i] for s in samples[name, b]) for i in (0, 1)] for b in ("sim", "ros")}
+        passed = {b: sum(s[2] for s in samples[name, b]) for b in ("sim", "ros")}
         for b in med:
             totals[b][0] += med[b][0]
             totals[b][1] += med[b][1]
         print(
             f"{name:24s} {profile:>7s} {rate:5.1f} {med['sim'][0]:9.1f} {med['ros'][0]:9.1f} {med['ros'][0] / med['sim'][0]:6.2f} "
-            f"{med['sim'][1]:8.1f} {med['ros'][1]:8.1f} {med['ros'][1] / med['sim'][1]:6.2f}"
+            f"{med['sim'][1]:8.1f} {med['ros'][1]:8.1f} {med['ros'][1] / med['sim'][1]:6.2f} {passed['sim']:>6d}/{passed['ros']}"
         )
     print(
         f"{'all':24s} {'':>7s} {'':>5s} {totals['sim'][0]:9.1f} {totals['ros'][0]:9.1f} {totals['ros'][0] / totals['sim'][0]:6.2f} "

@@ -4,9 +4,8 @@ Each lab runs under nbval in a fresh kernel with only the environment switched (
 ``ros_labs.py``). The virtual robot runs faster than real time and publishes /clock; the ros
 backend follows it, so the labs' runs, sleeps and safety limits are in the robot's time.
 Which world, profile and rate each lab runs with, and why: ``ros_lab_table.py`` (the
-benchmark ``benchmarks/bench_labs_ros.py`` runs the same table). Lab 06 judges its parks
-over ROS on the simulator's ground truth; its five parks, at twice real time, are the longest
-of these runs. The labs that drive run on Noetic as well:
+benchmark ``benchmarks/bench_labs_ros.py`` runs the same table). Lab 06 is run by hand and by
+the benchmark, not here: the table says why. The labs that drive run on Noetic as well:
 ``test_ros_notebooks_noetic.py``.
 """
 

@@ -2,10 +2,10 @@
 
 As ``test_ros_notebooks.py`` (its own file, so the suite's two workers share the labs):
 ROS 1 messages and stamps, the firmware's 0.5 s command timeout (in the robot's time too).
-Labs 06 and 07 are left out: at the twice real time they need, their runs would add about
-two minutes more to the suite for code paths the four labs here already take on ROS 1
-(the same client, messages and firmware; what 06 and 07 add, parking and mapping, runs over
-ROS 2).
+Labs 06 and 07 are left out: at the twice real time they need, their runs would add two
+minutes or more to the suite for code paths the four labs here already take on ROS 1 (the
+same client, messages and firmware); lab 07's mapping runs over ROS 2, lab 06 by hand
+(``ros_lab_table.py`` says why).
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ The virtual TurtleBot3 serves the parking world faster than real time; ``turtlel
 ``TURTLELAB_BACKEND=ros``, and ``turtlelab.run`` drives the parker on it: the report's
 method with its scan offsets (lab 05's) along its path. The park is judged on the simulator's
 ground truth, asked for over ROS (``ground_truth=True``). Our bay parker parks over ROS in
-lab 06 (``test_ros_notebooks.py``); here it parks through a ROS 2 TurtleBot3's command path
+lab 06, run by hand and by ``benchmarks/bench_labs_ros.py``; here it parks through a ROS 2 TurtleBot3's command path
 (the firmware of the virtual robot: truncation to 0.01 m/s and 0.01 rad/s, the clamps) on the
 simulator backend, where nothing else differs: the commands it ends its approach with must
 not fall below what the robot resolves.
