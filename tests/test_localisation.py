@@ -425,6 +425,22 @@ def test_covariance_ellipse_axes_follow_the_eigenvectors():
     assert math.radians(ellipse.angle) % math.pi == pytest.approx(0.6)
 
 
+def test_ellipse_outlines_lie_on_the_probability_contour():
+    from turtlelab.plotting.ekf import ellipse_outlines
+
+    c, s = math.cos(0.6), math.sin(0.6)
+    R = np.array([[c, -s], [s, c]])
+    covariances = np.stack([R @ np.diag([0.09, 0.01]) @ R.T, np.diag([0.04, 0.16])])
+    means = np.array([[1.0, 2.0], [-0.5, 0.0]])
+    outlines = ellipse_outlines(means, covariances, probability=0.95, points=20)
+    assert outlines.shape == (2 * 21, 2) and np.isnan(outlines[20]).all() and np.isnan(outlines[41]).all()
+    for k in range(2):  # every point p: (p - mu)^T P^-1 (p - mu) = chi2_2(0.95) = -2 ln 0.05
+        e = outlines[21 * k : 21 * k + 20] - means[k]
+        np.testing.assert_allclose(np.einsum("ni,ij,nj->n", e, np.linalg.inv(covariances[k]), e), -2.0 * math.log(0.05))
+    # the first outline's extent along its major axis is the patch's width
+    assert np.ptp(outlines[:20] @ R[:, 0]) == pytest.approx(2 * 0.3 * math.sqrt(-2.0 * math.log(0.05)), rel=0.02)
+
+
 def test_localisation_figures_draw(square_run):
     from matplotlib.figure import Figure
 
@@ -477,5 +493,7 @@ def test_ekf_tuning_figure_refreshes_in_place():
     assert estimate in changed and ax_nees.title in changed
     np.testing.assert_array_equal(estimate.get_xydata(), other.history.x[:, :2])
     assert ax_nees.get_title() != before and "in the band" in before
-    n_ellipses = sum(1 for p in ax_path.patches if type(p).__name__ == "Ellipse")
+    (outlines,) = [line for line in ax_path.lines if "ellipse" in line.get_label()]
+    assert outlines in changed
+    n_ellipses = int(np.isnan(outlines.get_xydata()[:, 0]).sum())  # one NaN row closes each outline
     assert n_ellipses == pytest.approx(trace.duration_s / 2.0, abs=2)  # replaced, not added to

@@ -11,6 +11,7 @@ Names say their frame and unit: a point or an offset carries its frame and is in
 
 from __future__ import annotations
 
+import math
 from bisect import bisect_right
 from collections import deque
 
@@ -33,6 +34,8 @@ __all__ = [
 
 def wrap_angle(angle_rad):
     """Angle(s) wrapped to (-pi, pi] [rad]. Works on floats and arrays."""
+    if isinstance(angle_rad, float):  # one angle: Python's float % is numpy's mod, without numpy's per-call cost
+        return math.pi - (math.pi - angle_rad) % (2.0 * math.pi)
     wrapped = np.pi - np.mod(np.pi - np.asarray(angle_rad, dtype=float), 2.0 * np.pi)
     return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
 

@@ -16,6 +16,8 @@ Pose integration over a step dt at constant (v, w) is exact: the robot drives an
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .frames import wrap_angle
@@ -63,6 +65,10 @@ def _arc_terms(theta, dtheta):
     b = (cos theta - cos(theta + dtheta)) / dtheta = sin(theta + dtheta/2) * sinc(dtheta/2)
     The chord leaves along the mean heading; the sinc form has no 0/0 at dtheta = 0.
     """
+    if isinstance(theta, float) and isinstance(dtheta, float):  # one arc (a filter step): math, not numpy's per-call cost
+        mid, half = theta + 0.5 * dtheta, 0.5 * dtheta
+        shrink = math.sin(half) / half if half != 0.0 else 1.0
+        return math.cos(mid) * shrink, math.sin(mid) * shrink
     mid = np.asarray(theta, dtype=float) + 0.5 * np.asarray(dtheta, dtype=float)
     shrink = np.sinc(np.asarray(dtheta, dtype=float) / (2.0 * np.pi))  # np.sinc(x) = sin(pi x)/(pi x)
     return np.cos(mid) * shrink, np.sin(mid) * shrink

@@ -5,7 +5,7 @@ Predict (one step, u = [d, dtheta] from odometry increments or a commanded (v, w
     x = f(x, u)                     the exact arc (models.motion_model)
     P = F P F^T + Q,  Q = V M V^T   F, V the motion Jacobians, M the noise of u
 
-Update (for each measurement z with model h and Jacobian H):
+Update (with measurements z, model h and Jacobian H; the posts of one scan stacked into one z):
 
     y = z - h(x)                    angles wrapped (filterpy's ``residual`` hook)
     S = H P H^T + R,  K = P H^T S^-1
@@ -254,13 +254,25 @@ class Ekf:
     # ----- update ------------------------------------------------------------------------------
     def update_landmark(self, z, landmark_W, lidar_offset_R=(0.0, 0.0)) -> None:
         """Update with one range-bearing measurement ``z`` = [r, b] of the post at ``landmark_W``."""
-        z = np.asarray(z, dtype=float).reshape(2)
-        args = (np.asarray(landmark_W, dtype=float), lidar_offset_R)
+        self.update_landmarks(np.reshape(z, (1, 2)), np.reshape(landmark_W, (1, 2)), lidar_offset_R)
+
+    def update_landmarks(self, z, landmarks_W, lidar_offset_R=(0.0, 0.0)) -> None:
+        """Update with k range-bearing measurements ``z`` (k, 2) of the posts at ``landmarks_W`` (k, 2), at once.
+
+        One filterpy update with the k pairs stacked: z = [r_1, b_1, ..., r_k, b_k],
+        h(x) (2k,) and H (2k, 3) stacked alike, R block-diagonal (each post's noise is its own).
+        """
+        z = np.asarray(z, dtype=float).reshape(-1, 2)
+        landmarks_W = np.asarray(landmarks_W, dtype=float).reshape(-1, 2)
+        if z.shape != landmarks_W.shape:
+            raise ConfigError(f"z and landmarks_W must have one row per post, got shapes {z.shape} and {landmarks_W.shape}")
+        R = np.diag(np.tile(np.diag(self.noise.R_landmark), len(z)))  # block-diagonal, R_landmark = diag(sigma_r^2, sigma_b^2) per post
+        args = (landmarks_W, lidar_offset_R)
         self._filter.update(
-            z,
-            HJacobian=landmark_jacobian,
-            Hx=landmark_measurement,
-            R=self.noise.R_landmark,
+            z.reshape(-1),
+            HJacobian=lambda x, *a: landmark_jacobian(x, *a).reshape(-1, 3),
+            Hx=lambda x, *a: landmark_measurement(x, *a).reshape(-1),
+            R=R,
             args=args,
             hx_args=args,
             residual=residual_range_bearing,
@@ -278,8 +290,9 @@ class Ekf:
             detections = detect_landmarks(scan, self.detection_radius_m)
         offset = tuple(scan.lidar_offset_R)
         matches = associate(self._filter.x, self._filter.P, detections, self.landmarks, self.noise.R_landmark, self.gate, offset)
-        for match in matches:
-            self.update_landmark(detections.z[match.detection], self.landmarks.positions_W[match.landmark], offset)
+        if matches:
+            z = detections.z[[match.detection for match in matches]]
+            self.update_landmarks(z, self.landmarks.positions_W[[match.landmark for match in matches]], offset)
         self.last_detections, self.last_matches = detections, matches
         return matches
 

@@ -199,16 +199,14 @@ def associate(
     gate = positive_float("gate", gate)
     if len(detections) == 0:
         return []
-    candidates = []
-    z = detections.z
-    for j, landmark in enumerate(landmarks.positions_W):
-        h = landmark_measurement(pose, landmark, lidar_offset_R)
-        H = landmark_jacobian(pose, landmark, lidar_offset_R)
-        S_inv = np.linalg.inv(H @ covariance @ H.T + R)
-        y = z - h  # (k, 2): every detection at once, the bearing wrapped as residual_range_bearing does
-        y[:, 1] = wrap_angle(y[:, 1])
-        d2 = np.sum((y @ S_inv) * y, axis=1)
-        candidates += [(float(d2[k]), int(k), j) for k in np.flatnonzero(d2 < gate)]
+    # every landmark j at once: h_j (m, 2), H_j (m, 2, 3), S_j = H_j P H_j^T + R (m, 2, 2)
+    h = landmark_measurement(pose, landmarks.positions_W, lidar_offset_R)
+    H = landmark_jacobian(pose, landmarks.positions_W, lidar_offset_R)
+    S_inv = np.linalg.inv(H @ covariance @ H.transpose(0, 2, 1) + R)
+    y = detections.z[None, :, :] - h[:, None, :]  # (m, k, 2): every pair, the bearing wrapped as residual_range_bearing does
+    y[..., 1] = wrap_angle(y[..., 1])
+    distance2 = np.einsum("jki,jil,jkl->jk", y, S_inv, y)  # (m, k): y^T S_j^-1 y
+    candidates = [(float(distance2[j, k]), int(k), int(j)) for j, k in zip(*np.nonzero(distance2 < gate))]
     matches, used_k, used_j = [], set(), set()
     for d2, k, j in sorted(candidates):
         if k not in used_k and j not in used_j:

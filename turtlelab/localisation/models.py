@@ -27,6 +27,8 @@ column by column:  df/dx_i ~ (f(x + eps e_i) - f(x - eps e_i)) / (2 eps).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..frames import relative_pose, wrap_angle
@@ -78,10 +80,11 @@ def motion_jacobians(pose, d_m: float, dtheta_rad: float) -> tuple[np.ndarray, n
 def _lidar_offset_terms(pose, landmark_W, lidar_offset_R):
     x, y, theta = (float(v) for v in np.ravel(pose)[:3])
     o_x, o_y = lidar_offset_R
-    c, s = np.cos(theta), np.sin(theta)
-    # [dx, dy] = c - s_W,  s_W = [x, y] + R(theta) [o_x, o_y]
-    dx = landmark_W[0] - x - (c * o_x - s * o_y)
-    dy = landmark_W[1] - y - (s * o_x + c * o_y)
+    c, s = math.cos(theta), math.sin(theta)
+    landmark_W = np.asarray(landmark_W, dtype=float)
+    # [dx, dy] = c - s_W,  s_W = [x, y] + R(theta) [o_x, o_y]   (one post (2,) or m posts (m, 2))
+    dx = landmark_W[..., 0] - x - (c * o_x - s * o_y)
+    dy = landmark_W[..., 1] - y - (s * o_x + c * o_y)
     # d[dx, dy]/dtheta = -dR/dtheta [o_x, o_y] = [s o_x + c o_y, -(c o_x - s o_y)]
     ddx_dtheta = s * o_x + c * o_y
     ddy_dtheta = -(c * o_x - s * o_y)
@@ -89,13 +92,19 @@ def _lidar_offset_terms(pose, landmark_W, lidar_offset_R):
 
 
 def landmark_measurement(pose, landmark_W, lidar_offset_R=(0.0, 0.0)) -> np.ndarray:
-    """h(x) = [range [m], bearing [rad]] of the point ``landmark_W`` seen from the sensor."""
+    """h(x) = [range [m], bearing [rad]] of the point ``landmark_W`` seen from the sensor.
+
+    ``landmark_W`` (2,) gives h (2,); m points (m, 2) give their h stacked, (m, 2).
+    """
     dx, dy, theta, _, _ = _lidar_offset_terms(pose, landmark_W, lidar_offset_R)
-    return np.array([np.hypot(dx, dy), wrap_angle(np.arctan2(dy, dx) - theta)])
+    h = np.empty(np.shape(dx) + (2,))
+    h[..., 0] = np.hypot(dx, dy)
+    h[..., 1] = wrap_angle(np.arctan2(dy, dx) - theta)
+    return h
 
 
 def landmark_jacobian(pose, landmark_W, lidar_offset_R=(0.0, 0.0)) -> np.ndarray:
-    """H = dh/dx (2, 3) of ``landmark_measurement``.
+    """H = dh/dx (2, 3) of ``landmark_measurement``; (m, 2, 3) for m points (m, 2).
 
     With r = sqrt(q):
         dr/dx = -dx/r,   dr/dy = -dy/r,   dr/dtheta = (dx ddx/dtheta + dy ddy/dtheta) / r
@@ -104,12 +113,10 @@ def landmark_jacobian(pose, landmark_W, lidar_offset_R=(0.0, 0.0)) -> np.ndarray
     dx, dy, _, ddx, ddy = _lidar_offset_terms(pose, landmark_W, lidar_offset_R)
     q = dx * dx + dy * dy
     r = np.sqrt(q)
-    return np.array(
-        [
-            [-dx / r, -dy / r, (dx * ddx + dy * ddy) / r],
-            [dy / q, -dx / q, (dx * ddy - dy * ddx) / q - 1.0],
-        ]
-    )
+    H = np.empty(np.shape(dx) + (2, 3))
+    H[..., 0, 0], H[..., 0, 1], H[..., 0, 2] = -dx / r, -dy / r, (dx * ddx + dy * ddy) / r
+    H[..., 1, 0], H[..., 1, 1], H[..., 1, 2] = dy / q, -dx / q, (dx * ddy - dy * ddx) / q - 1.0
+    return H
 
 
 def yaw_measurement(pose, yaw_offset_rad: float = 0.0) -> np.ndarray:
@@ -123,9 +130,12 @@ def yaw_jacobian(pose, yaw_offset_rad: float = 0.0) -> np.ndarray:
 
 
 def residual_range_bearing(z, z_predicted) -> np.ndarray:
-    """y = z - h(x) for [range, bearing], the bearing wrapped to (-pi, pi] (filterpy's ``residual`` hook)."""
+    """y = z - h(x) for [range, bearing], the bearing wrapped to (-pi, pi] (filterpy's ``residual`` hook).
+
+    Also for k pairs stacked as [r_1, b_1, ..., r_k, b_k]: every bearing is wrapped.
+    """
     y = np.asarray(z, dtype=float) - np.asarray(z_predicted, dtype=float)
-    y[1] = wrap_angle(y[1])
+    y[1::2] = wrap_angle(y[1::2])
     return y
 
 

@@ -28,6 +28,22 @@ def covariance_ellipse(mean_xy, covariance_xy, probability: float = 0.95, **styl
     return Ellipse(mean_xy, width=major, height=minor, angle=angle_deg, fill=False, **style)
 
 
+def ellipse_outlines(means_xy, covariances_xy, probability: float = 0.95, *, points: int = 48) -> np.ndarray:
+    """The outlines of n ``probability`` ellipses, (n * (points + 1), 2), separated by a row of NaN.
+
+    means (n, 2), covariances (n, 2, 2). With P = L L^T (Cholesky), the ellipse
+    (p - mu)^T P^-1 (p - mu) = chi2_2(probability) is  p = mu + sqrt(chi2_2(probability)) L u
+    for u on the unit circle. One line for all of them: a panel moves it with set_data.
+    """
+    means = np.asarray(means_xy, dtype=float).reshape(-1, 2)
+    L = np.linalg.cholesky(np.asarray(covariances_xy, dtype=float).reshape(-1, 2, 2))
+    angles = np.linspace(0.0, 2.0 * np.pi, points)
+    circle = np.sqrt(chi2_quantile(probability, 2)) * np.stack([np.cos(angles), np.sin(angles)])  # (2, points)
+    outlines = means[:, None, :] + np.swapaxes(L @ circle, 1, 2)  # (n, points, 2)
+    gaps = np.full((len(means), 1, 2), np.nan)
+    return np.concatenate([outlines, gaps], axis=1).reshape(-1, 2)
+
+
 def plot_localisation(trace, history, ax, *, every_s: float = 2.0, scale: float = 10.0, probability: float = 0.95):
     """Ground truth, odometry and the EKF's path, with its position ellipses every ``every_s`` seconds.
 
@@ -96,7 +112,8 @@ def draw_ekf_tuning(result, figure, *, probability: float = 0.95, every_s: float
     ax_nees = figure.add_subplot(figure.add_gridspec(1, 1, left=0.52, right=0.985, bottom=0.2, top=0.91)[0, 0])
     plot_trace(trace, ax_path, estimate=False, legend=False)
     (estimate_line,) = ax_path.plot(*ekf.history.x[:, :2].T, ":", color="tab:purple", label="EKF estimate")
-    ax_path.plot([], [], color="tab:purple", lw=0.8, label=f"{probability:.0%} ellipse ×{scale:g}, every {every_s:g} s")
+    # all the ellipses as one line: a change moves it (set_data), no patch is made or removed
+    (ellipse_line,) = ax_path.plot([], [], color="tab:purple", lw=0.8, label=f"{probability:.0%} ellipse ×{scale:g}, every {every_s:g} s", scalex=False, scaley=False)
     ax_path.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncols=2, fontsize="small", frameon=False)
     ax_path.set_title(f"EKF path, {probability:.0%} position ellipses ×{scale:g}", y=1.0)
     lower, upper = chi2_bounds(3, probability)
@@ -108,38 +125,37 @@ def draw_ekf_tuning(result, figure, *, probability: float = 0.95, every_s: float
     ax_nees.set_xlabel("t [s]")
     ax_nees.set_ylabel("NEES (log scale)")
     ax_nees.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncols=2, fontsize="small", frameon=False)
-    ellipses: list = []
     truth = trace.truth
 
     def refresh(new_result):
         _, new_ekf = new_result
         history = new_ekf.history
         estimate_line.set_data(*history.x[:, :2].T)
-        for patch in ellipses:
-            patch.remove()
-        ellipses[:] = _ellipses_every(history, ax_path, every_s=every_s, scale=scale, probability=probability, autoscale=False)
+        shown = _every(history.t_s, every_s)
+        ellipse_line.set_data(*ellipse_outlines(history.x[shown, :2], scale**2 * history.P[shown, :2, :2], probability).T)
         values = nees(truth[: len(history)], history.x, history.P)
         nees_points.set_data(history.t_s, np.clip(values, 1.1e-3, 0.9e3))  # off-scale points on the edge
         inside = float(np.mean((values >= lower) & (values <= upper))) if len(values) else 0.0
         rms_mm = 1000 * float(np.sqrt(np.mean(np.sum((history.x[:, :2] - truth[: len(history), :2]) ** 2, axis=1))))
         ax_nees.set_title(f"NEES: {inside:.0%} of the steps in the band; RMS error {rms_mm:.1f} mm", y=1.0)
-        return [estimate_line, nees_points, ax_nees.title, *ellipses]
+        return [estimate_line, nees_points, ax_nees.title, ellipse_line]
 
     refresh(result)
     return refresh
 
 
-def _ellipses_every(history, ax, *, every_s: float, scale: float, probability: float, autoscale: bool = True) -> list:
-    """Position ellipses of ``history`` every ``every_s`` seconds, added to ``ax``; returns them.
-
-    ``autoscale=False`` leaves the axes' data limits alone (a third of a panel change's drawing).
-    """
-    add = ax.add_patch if autoscale else ax.add_artist
-    added = []
-    next_t = history.t_s[0] if len(history.t_s) else 0.0
-    for k, t in enumerate(history.t_s):
+def _every(t_s, every_s: float) -> list[int]:
+    """The steps of the times ``t_s`` [s] at least ``every_s`` apart, the first included."""
+    shown = []
+    next_t = t_s[0] if len(t_s) else 0.0
+    for k, t in enumerate(t_s):
         if t + 1e-9 >= next_t:
-            ellipse = covariance_ellipse(history.x[k, :2], scale**2 * history.P[k, :2, :2], probability, color="tab:purple", lw=0.8)
-            added.append(add(ellipse))
+            shown.append(k)
             next_t = t + every_s
-    return added
+    return shown
+
+
+def _ellipses_every(history, ax, *, every_s: float, scale: float, probability: float) -> list:
+    """Position ellipses of ``history`` every ``every_s`` seconds, added to ``ax``; returns them."""
+    x, P = history.x, history.P
+    return [ax.add_patch(covariance_ellipse(x[k, :2], scale**2 * P[k, :2, :2], probability, color="tab:purple", lw=0.8)) for k in _every(history.t_s, every_s)]
