@@ -33,6 +33,12 @@ def test_wrap_angle_vectorised():
     np.testing.assert_allclose(out, [0.0, 4.0 - 2 * math.pi, -4.0 + 2 * math.pi])
 
 
+def test_wrap_angle_of_one_float_is_the_arrays_bit_for_bit():
+    angles = np.random.default_rng(0).uniform(-50.0, 50.0, 5000)
+    angles[:5] = [math.pi, -math.pi, 0.0, 3 * math.pi, -3 * math.pi]
+    np.testing.assert_array_equal([wrap_angle(float(a)) for a in angles], wrap_angle(angles))
+
+
 def test_world_to_robot_is_the_reports_rotation():
     # the report's MATLAB: rP = [cos q3, sin q3; -sin q3, cos q3] * (iP - iQ)
     pose = np.array([0.4, -0.2, 0.7])

@@ -91,3 +91,15 @@ def test_burger_numbers():
     assert BURGER.wheel_radius_m == 0.033
     assert 2 * BURGER.half_track_m == pytest.approx(0.160)
     assert BURGER.lidar_offset_R == (-0.032, 0.0)
+
+
+def test_one_arc_is_the_vectorised_arcs_bit_for_bit():
+    # a filter step takes the scalar path of the arc terms; the simulator's arrays the vectorised one
+    from turtlelab.kinematics import _arc_terms
+
+    rng = np.random.default_rng(1)
+    thetas, dthetas = rng.uniform(-4.0, 4.0, 2000), rng.uniform(-0.5, 0.5, 2000)
+    dthetas[:10], dthetas[10:20] = 0.0, 1e-12
+    a, b = _arc_terms(thetas, dthetas)
+    one_by_one = np.array([_arc_terms(float(t), float(d)) for t, d in zip(thetas, dthetas)])
+    np.testing.assert_array_equal(one_by_one, np.column_stack([a, b]))

@@ -66,8 +66,8 @@ def _arc_terms(theta, dtheta):
     The chord leaves along the mean heading; the sinc form has no 0/0 at dtheta = 0.
     """
     if isinstance(theta, float) and isinstance(dtheta, float):  # one arc (a filter step): math, not numpy's per-call cost
-        mid, half = theta + 0.5 * dtheta, 0.5 * dtheta
-        shrink = math.sin(half) / half if half != 0.0 else 1.0
+        mid, half_turn = theta + 0.5 * dtheta, math.pi * (dtheta / (2.0 * math.pi))  # as np.sinc forms it: the same bits
+        shrink = math.sin(half_turn) / half_turn if half_turn != 0.0 else 1.0
         return math.cos(mid) * shrink, math.sin(mid) * shrink
     mid = np.asarray(theta, dtype=float) + 0.5 * np.asarray(dtheta, dtype=float)
     shrink = np.sinc(np.asarray(dtheta, dtype=float) / (2.0 * np.pi))  # np.sinc(x) = sin(pi x)/(pi x)
