@@ -210,3 +210,25 @@ def test_panel_cache_takes_a_setting_seen_before_without_simulating_again():
     assert uncached.simulations == 3 and uncached.result is not first  # no cache by default: simulate may not be pure
     with pytest.raises(ConfigError, match=r"cache_size must be an integer >= 0 \(0: no cache\), got -1"):
         TuningPanel(simulate, draw_offset, sliders={"th_x": slider(0.3, 0.05, 0.6, 0.01)}, cache_size=-1)
+
+
+def test_panel_set_moves_several_sliders_with_one_run():
+    from turtlelab import ConfigError
+    from turtlelab.plotting import draw_offset
+    from turtlelab.widgets import TuningPanel, slider
+
+    calls = []
+
+    def simulate(th_x, th_y):
+        calls.append((th_x, th_y))
+        return _offset_result(th_x, th_y)
+
+    panel = TuningPanel(simulate, draw_offset, sliders={"th_x": slider(0.3, 0.05, 0.6, 0.01), "th_y": slider(0.2, 0.05, 0.4, 0.01)}, figsize=(5, 5))
+    panel.set(th_x=0.4, th_y=0.25)
+    assert calls == [(0.3, 0.2), (0.4, 0.25)] and panel.runs == 2  # one run for both, none in between
+    assert panel.values() == {"th_x": 0.4, "th_y": 0.25}
+    panel.sliders["th_x"].value = 0.5  # a slider on its own still re-runs at once
+    assert calls[-1] == (0.5, 0.25) and panel.runs == 3
+    with pytest.raises(ConfigError, match="unknown slider 'th_z'"):
+        panel.set(th_z=0.1)
+    assert panel.runs == 3

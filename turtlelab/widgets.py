@@ -33,7 +33,7 @@ from typing import Any
 from matplotlib.figure import Figure
 
 from ._validate import finite_float, positive_float
-from .errors import ConfigError
+from .errors import ConfigError, unknown_name_error
 
 __all__ = ["TuningPanel", "slider", "log_slider"]
 
@@ -138,6 +138,21 @@ class TuningPanel:
         self._canvas = self.figure.canvas  # Agg
         self._background = None  # the figure without its changing artists, for blitting
         self._changing: list = []
+        self._holding = False  # set() moves several sliders, then updates once
+        self.update()
+
+    def set(self, **values) -> None:
+        """Move several sliders at once, as ``panel.set(k_x=1.5, k_theta=4.0)``: one re-run and
+        one redraw for all of them, where setting each ``.value`` in turn re-runs once per slider."""
+        for name in values:
+            if name not in self.sliders:
+                raise unknown_name_error("slider", name, tuple(self.sliders))
+        self._holding = True
+        try:
+            for name, value in values.items():
+                self.sliders[name].value = value
+        finally:
+            self._holding = False
         self.update()
 
     def values(self) -> dict[str, Any]:
@@ -208,7 +223,8 @@ class TuningPanel:
             display(Image(data=self.png(), format="png"))
 
     def _on_change(self, change) -> None:
-        self.update()
+        if not self._holding:
+            self.update()
 
     @property
     def widget(self):
