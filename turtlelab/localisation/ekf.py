@@ -280,7 +280,7 @@ class Ekf:
         self._filter.x[2] = wrap_angle(self._filter.x[2])
 
     def update_scan(self, scan: Scan, detections: Detections | None = None) -> list[Match]:
-        """Find posts in ``scan``, pair them with the map, and update with every pair.
+        """Find posts in ``scan``, pair them with the map, and update with every pair at once (``update_landmarks``).
 
         ``detections``: the posts already found in this very scan, to skip finding them again.
         """
