@@ -66,7 +66,8 @@ def _wall_distances(qx, qy, half_depth_m: float, half_width_m: float) -> np.ndar
 
 def _nearest_wall(qx, qy, half_depth_m: float, half_width_m: float) -> tuple[np.ndarray, np.ndarray]:
     """(distance to the nearest wall, its index) of each bay-frame point: ``_wall_distances``
-    without the stacked array, for the fit's inner loop."""
+    without the stacked array, for the fit's inner loop and the coarse search (the same
+    minimum, bit for bit: the side wall on the point's side is never farther than the other)."""
     over_x = np.maximum(np.abs(qx) - half_depth_m, 0.0)
     back = np.hypot(qx - half_depth_m, np.maximum(np.abs(qy) - half_width_m, 0.0))
     # the nearer side wall is the one on the point's side: |qy - w/2| vs |qy + w/2|
@@ -111,7 +112,7 @@ def _best_hypothesis(points, hypotheses, size_m, gate_m: float) -> np.ndarray:
     1 at a wall and 0 beyond ``gate_m``; all hypotheses are scored at once."""
     qx, qy = _to_bay(points, hypotheses)  # (m, n) each
     half_depth, half_width = 0.5 * size_m[0], 0.5 * size_m[1]
-    residual = _wall_distances(qx, qy, half_depth, half_width).min(axis=-1)
+    residual, _ = _nearest_wall(qx, qy, half_depth, half_width)
     score = np.clip(1.0 - (residual / gate_m) ** 2, 0.0, None).sum(axis=1)
     # a bay is empty: a point well inside its clear area counts against the hypothesis
     score -= np.count_nonzero(_well_inside(qx, qy, half_depth, half_width, gate_m), axis=1)

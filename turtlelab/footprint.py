@@ -13,10 +13,10 @@ from __future__ import annotations
 import numpy as np
 
 from .frames import world_to_robot
-from .geometry import distance_to_shapes_m, segment_distances_m
+from .geometry import _TINY, distance_to_shapes_m, segment_distances_m
 from .spec import RobotSpec
 
-__all__ = ["footprint_collides", "footprints_touch", "footprint_rectangle", "clearance_m", "footprint_clearance_m"]
+__all__ = ["footprint_collides", "footprints_touch", "footprint_rectangle", "clearance_m", "footprint_clearance_m", "footprint_clearances_m"]
 
 
 def footprint_rectangle(spec: RobotSpec) -> tuple[float, float, float, float]:
@@ -122,3 +122,41 @@ def footprint_clearance_m(world, pose_WR, spec: RobotSpec) -> float:
         centers = world_to_robot(world.circle_array[:, :2], pose_WR)
         best = min(best, float(np.min(_point_rectangle_distance(centers, *rect) - world.circle_array[:, 2])))
     return max(best, 0.0)
+
+
+def footprint_clearances_m(world, poses_WR, spec: RobotSpec) -> np.ndarray:
+    """(n,) ``footprint_clearance_m`` at each of the (n, 3) poses, all at once and with the same bits.
+
+    The same vertex distances with the poses down the rows: each segment's end points and each
+    circle's centre in every robot frame are (n, S) and (n, C) arrays, the footprint's corners
+    against every segment an (n, 4, S) one.
+    """
+    poses = np.asarray(poses_WR, dtype=float).reshape(-1, 3)
+    x_min, y_min, x_max, y_max = footprint_rectangle(spec)
+    c, s = np.cos(poses[:, 2:3]), np.sin(poses[:, 2:3])  # (n, 1)
+
+    def to_robot(points_W):  # (k, 2) world points -> robot-frame x and y, each (n, k): p_R = R^T (p_W - t)
+        dx, dy = points_W[:, 0] - poses[:, 0:1], points_W[:, 1] - poses[:, 1:2]
+        return c * dx + s * dy, -s * dx + c * dy
+
+    def outside(px, py):  # distance to the rectangle, 0 inside: hypot(max(x_min - x, 0, x - x_max), ...)
+        return np.hypot(np.maximum(np.maximum(x_min - px, px - x_max), 0.0), np.maximum(np.maximum(y_min - py, py - y_max), 0.0))
+
+    best = np.full(len(poses), np.inf)
+    if len(world.segments):
+        ax, ay = to_robot(world.segments[:, 0])
+        bx, by = to_robot(world.segments[:, 1])
+        np.minimum(best, np.minimum(outside(ax, ay).min(axis=1), outside(bx, by).min(axis=1)), out=best)
+        # each corner k to each segment a + s e:  |k - a - s* e|,  s* = clip((k - a).e / |e|^2, 0, 1)
+        ex, ey = (bx - ax)[:, None, :], (by - ay)[:, None, :]  # (n, 1, S)
+        length2 = np.maximum(ex * ex + ey * ey, _TINY)
+        corners = np.array([[x_min, y_min], [x_max, y_min], [x_max, y_max], [x_min, y_max]])
+        kx, ky = corners[:, 0:1] - ax[:, None, :], corners[:, 1:2] - ay[:, None, :]  # k - a, (n, 4, S)
+        along = np.clip((kx * ex + ky * ey) / length2, 0.0, 1.0)
+        np.minimum(best, np.hypot(kx - along * ex, ky - along * ey).min(axis=(1, 2)), out=best)
+    if len(world.circle_array):
+        cx, cy = to_robot(world.circle_array[:, :2])
+        np.minimum(best, (outside(cx, cy) - world.circle_array[:, 2]).min(axis=1), out=best)
+    best = np.maximum(best, 0.0)
+    best[footprints_touch(world, poses, spec)] = 0.0
+    return best

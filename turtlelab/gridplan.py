@@ -126,32 +126,36 @@ def plan_path(grid: ClearanceGrid, start_W, goal_W, required_m: float, *, keep_a
             )
     ny, nx = clearance.shape
     free = clearance >= required_m
-    index = np.full((ny, nx), -1, dtype=np.int64)
-    index[free] = np.arange(np.count_nonzero(free))
-    sources, targets, costs = [], [], []
-    for dr, dc in _NEIGHBOURS:
-        # cells (r, c) and (r + dr, c + dc), both on the grid
-        a = index[max(0, -dr) : ny - max(0, dr), max(0, -dc) : nx - max(0, dc)]
-        b = index[max(0, dr) : ny + min(0, dr), max(0, dc) : nx + min(0, dc)]
-        free_b = clearance[max(0, dr) : ny + min(0, dr), max(0, dc) : nx + min(0, dc)]
-        both = (a >= 0) & (b >= 0)
-        sources.append(a[both])
-        targets.append(b[both])
-        # step cost: length * (1 + k / clearance of the cell stepped into)
-        costs.append(grid.cell_m * math.hypot(dr, dc) * (1.0 + keep_away / free_b[both]))
     n = int(np.count_nonzero(free))
-    graph = csr_matrix((np.concatenate(costs), (np.concatenate(sources), np.concatenate(targets))), shape=(n, n))
-    _, parent = dijkstra(graph, indices=int(index[s]), return_predecessors=True)
-    i_goal = int(index[g])
-    if i_goal != index[s] and parent[i_goal] < 0:
+    index = np.full((ny + 2, nx + 2), -1, dtype=np.int64)  # node of each free cell, -1 elsewhere and on a ring around the grid
+    index[1:-1, 1:-1][free] = np.arange(n)
+    keep_factor = np.ones((ny + 2, nx + 2))  # 1 + k / clearance of each free cell
+    keep_factor[1:-1, 1:-1][free] = 1.0 + keep_away / clearance[free]
+
+    def shifted(array, dr, dc):  # the value at each node's neighbour (r + dr, c + dc), (n,)
+        return array[1 + dr : ny + 1 + dr, 1 + dc : nx + 1 + dc][free]
+
+    # each node's 8 neighbours, in the order of _NEIGHBOURS, which is the order of their node numbers
+    neighbour = np.stack([shifted(index, dr, dc) for dr, dc in _NEIGHBOURS], axis=1)  # (n, 8)
+    # step cost: length * (1 + k / clearance of the cell stepped into)
+    cost = np.stack([grid.cell_m * math.hypot(dr, dc) * shifted(keep_factor, dr, dc) for dr, dc in _NEIGHBOURS], axis=1)
+    edge = neighbour >= 0
+    # the graph as a sparse matrix, row i holding node i's edges: built as compressed rows directly
+    graph = csr_matrix((cost[edge], neighbour[edge], np.concatenate([[0], np.cumsum(np.count_nonzero(edge, axis=1))])), shape=(n, n))
+    node = index[1:-1, 1:-1]
+    i_start, i_goal = int(node[s]), int(node[g])
+    _, parent = dijkstra(graph, indices=i_start, return_predecessors=True)
+    if i_goal != i_start and parent[i_goal] < 0:
         raise NoPathError(f"no path from {start.round(3).tolist()} to {goal.round(3).tolist()} keeps {required_m:.3f} m of clearance")
     rows, cols = np.nonzero(free)  # cell of each graph node, in index order
+    parent = parent.tolist()
     chain = [i_goal]
-    while chain[-1] != index[s]:
-        chain.append(int(parent[chain[-1]]))
-    middle = [grid.center_of((rows[i], cols[i])) for i in reversed(chain[1:-1])]
-    points = [start] + middle + [goal]
-    return _shortcut(grid, np.array(points), required_m)
+    while chain[-1] != i_start:
+        chain.append(parent[chain[-1]])
+    middle = chain[-2:0:-1]  # the nodes between start and goal, in driving order
+    centres = grid.origin_m + grid.cell_m * np.column_stack([cols[middle], rows[middle]]).astype(float)
+    points = np.concatenate([start[None, :], centres.reshape(-1, 2), goal[None, :]])
+    return _shortcut(grid, points, required_m)
 
 
 def _shortcut(grid: ClearanceGrid, points: np.ndarray, required_m: float) -> np.ndarray:

@@ -16,7 +16,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from turtlelab.footprint import footprint_clearance_m, footprint_collides, footprints_touch
+from turtlelab.footprint import footprint_clearance_m, footprint_clearances_m, footprint_collides, footprints_touch
 from turtlelab.kinematics import integrate_pose
 from turtlelab.shapes import Box, Circle, Wall
 from turtlelab.sim import SUBSTEP_S, SimRobot
@@ -42,6 +42,10 @@ def test_the_batch_test_agrees_with_the_single_pose_test_and_its_margin_grows_th
     assert np.any(grown & (clear > 0.05))  # the corners do reach further
     shrunk = footprints_touch(world, poses, BURGER, -0.02)
     assert not np.any(shrunk & ~single) and np.any(single & ~shrunk)  # shrunk: touching less, never more
+    # the batch clearance is the single-pose one, bit for bit, touching poses (0) included
+    batch = footprint_clearances_m(world, poses, BURGER)
+    np.testing.assert_array_equal(batch.view(np.uint64), clear.view(np.uint64))
+    assert np.all((batch == 0.0) == single)
 
 
 def arc_samples(pose, v, w, end_pose, n=400):

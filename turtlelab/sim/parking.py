@@ -7,7 +7,7 @@ Both methods are judged the same way, on the true pose the simulator knows:
 - heading: |theta - bay heading| <= ``heading_tol_rad`` at the end.
 
 Also reported: the smallest gap between the footprint and anything over the run
-(``footprint_clearance_m``), the final position error, the divergence from the desired path
+(``footprint_clearances_m``), the final position error, the divergence from the desired path
 (the report's method) and the run's duration.
 
 A sweep draws a case per index and changes the noise seed: by default (``NARROW``, lab 06)
@@ -38,7 +38,7 @@ from ..parking import BayParker, ReportParker, path_divergence_m, report_path
 from ..run import Trace, run
 from ..offsets import SearchBox
 from ..spec import BURGER, RobotSpec
-from ..footprint import footprint_clearance_m, footprint_rectangle, footprints_touch
+from ..footprint import footprint_clearances_m, footprint_rectangle, footprints_touch
 from ..shapes import Wall
 from .robot import SimRobot
 from ..world import World, load_world
@@ -145,8 +145,7 @@ def judge_parking(
     target = world.bays[bay]
     final = truth[-1]
     # every 2nd row is enough: at 0.16 m/s the robot moves 1.6 cm per 0.1 s step
-    clearance = min(footprint_clearance_m(world, pose, spec) for pose in truth[::2])
-    clearance = min(clearance, footprint_clearance_m(world, final, spec))
+    clearance = float(footprint_clearances_m(world, np.vstack([truth[::2], final]), spec).min())
     divergence = float(np.max(path_divergence_m(desired_path, truth[:, :2]))) if desired_path is not None else math.nan
     return ParkingOutcome(
         method=method,
