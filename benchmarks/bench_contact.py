@@ -24,10 +24,9 @@ import time
 import numpy as np
 
 import timing
-from bench_minute import CONTROL_DT_S, LIDAR_EVERY, MINUTE_S, WAYPOINTS_W, WaypointLoop
+from bench_minute import simulated_minute
 from turtlelab.footprint import footprint_collides
 from turtlelab.kinematics import integrate_pose
-from turtlelab.run import run
 from turtlelab.sim import SimRobot
 
 
@@ -55,18 +54,8 @@ class EndOfStepSimRobot(SimRobot):
 
 
 def minute(robot: SimRobot) -> np.ndarray:
-    """One simulated minute of the loop; the (n, 3) true poses of the trace."""
-    robot.reset(seed=1)
-    loop = WaypointLoop(WAYPOINTS_W)
-
-    def controller(obs):
-        if round(obs.t_s / CONTROL_DT_S) % LIDAR_EVERY == 0:
-            loop.see(obs.scan.ranges_m, obs.scan.valid)
-        return loop.command(obs.pose)
-
-    trace = run(robot, controller, dt_s=CONTROL_DT_S, max_time_s=MINUTE_S)
-    assert not trace.collided and loop.reached >= len(WAYPOINTS_W)
-    return np.asarray(trace.truth)
+    """bench_minute's simulated minute on ``robot``; the (n, 3) true poses of the trace."""
+    return np.asarray(simulated_minute(robot)[1].truth)
 
 
 def main(argv=None) -> None:

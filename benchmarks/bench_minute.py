@@ -28,7 +28,7 @@ import numpy as np
 import irsim_world
 import timing
 from turtlelab.control import move_to
-from turtlelab.run import run
+from turtlelab.run import Trace, run
 from turtlelab.sim import SimRobot
 
 # a loop around the box at (1.1, 0.22) and short of the circle at (2.05, 0.62), in the world frame [m]
@@ -60,7 +60,13 @@ class WaypointLoop:
             self.nearest_m = min(self.nearest_m, float(ranges_m[valid].min()))
 
 
-def turtlelab_minute(robot: SimRobot) -> WaypointLoop:
+def simulated_minute(robot: SimRobot, run=run, scans: list | None = None) -> tuple[WaypointLoop, Trace]:
+    """The loop for one simulated minute on ``robot`` (reset to seed 1): (the loop, the trace).
+
+    ``run`` is a package's ``turtlelab.run.run`` (bench_speed passes an earlier revision's);
+    ``scans``, if given, collects the ranges of every scan read. The task must be done: no
+    collision, the whole minute, every waypoint of the loop reached.
+    """
     robot.reset(seed=1)
     loop = WaypointLoop(WAYPOINTS_W)
 
@@ -68,12 +74,15 @@ def turtlelab_minute(robot: SimRobot) -> WaypointLoop:
         if round(obs.t_s / CONTROL_DT_S) % LIDAR_EVERY == 0:
             scan = obs.scan
             loop.see(scan.ranges_m, scan.valid)
+            if scans is not None:
+                scans.append(scan.ranges_m)
         return loop.command(obs.pose)
 
     trace = run(robot, controller, dt_s=CONTROL_DT_S, max_time_s=MINUTE_S)
     assert not trace.collided, f"turtlelab's robot collided: {trace.events_of('collision')}"
     assert abs(trace.duration_s - MINUTE_S) < 1e-6, trace.duration_s
-    return loop
+    assert loop.reached >= len(WAYPOINTS_W), f"turtlelab reached only {loop.reached} waypoints in a minute"
+    return loop, trace
 
 
 def irsim_minute(env, read_lidar: bool) -> WaypointLoop:
@@ -102,7 +111,7 @@ def main(argv=None) -> None:
 
     # one checked run of each: the same task, done
     runs = {
-        "turtlelab run() (noise on, 10 ms steps)": turtlelab_minute(robot),
+        "turtlelab run() (noise on, 10 ms steps)": simulated_minute(robot)[0],
         "ir-sim with LiDAR (cast every step)": irsim_minute(env_lidar, read_lidar=True),
         "ir-sim without LiDAR": irsim_minute(env_bare, read_lidar=False),
     }
@@ -114,7 +123,7 @@ def main(argv=None) -> None:
         assert loop.reached >= laps, f"{name}: reached only {loop.reached} waypoints in a minute"
 
     cases = {
-        "turtlelab run() (noise on, 10 ms steps)": lambda: turtlelab_minute(robot),
+        "turtlelab run() (noise on, 10 ms steps)": lambda: simulated_minute(robot),
         "ir-sim with LiDAR (cast every step)": lambda: irsim_minute(env_lidar, read_lidar=True),
         "ir-sim without LiDAR": lambda: irsim_minute(env_bare, read_lidar=False),
     }

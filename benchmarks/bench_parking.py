@@ -5,11 +5,15 @@ The other revision is exported with ``git archive`` into a temporary folder and 
 a worker process of its own (two versions of one package cannot share an interpreter); this
 checkout runs in a second worker. The workers take turns case by case (``timing.interleaved``
 in spirit: every round times each case in both, in a rotating order) and each times its own
-calls with ``time.perf_counter``, so process start-up and imports are not counted. Both run
-on one core each, one at a time.
+calls with ``time.perf_counter`` and ``time.process_time`` (wall and CPU time: on a shared
+machine the CPU time moves less with the other jobs), so process start-up and imports are
+not counted. Both run on one core each, one at a time; the load average is printed before
+and after the timing.
 
 Before timing, each worker's results are printed: a case must park in both, and the sweep's
-success rates are shown side by side (the parker may have changed; the report method must not).
+success rates are shown side by side. Each result's digest (every trace row, event and
+outcome; every row of the sweep) is compared: a change that only makes the code faster
+keeps them bit for bit (a change of the parker may change them; the report method's must not).
 
     python benchmarks/bench_parking.py                 # ~3 min on a quiet machine
     python benchmarks/bench_parking.py --against HEAD~3 --rounds 5 --sweep-rounds 1
@@ -34,24 +38,30 @@ from timing import median, spread  # noqa: E402
 ROOT = Path(__file__).resolve().parent.parent
 
 WORKER = r"""
-import json, sys, time
+import hashlib, json, sys, time
+import numpy as np
 from turtlelab.sim.parking import run_parking, sweep
 
+def timed(work):
+    start, cpu = time.perf_counter(), time.process_time()
+    result = work()
+    return time.perf_counter() - start, time.process_time() - cpu, result
+
 def case(method):
-    start = time.perf_counter()
-    trace, outcome, _ = run_parking(method, "parking", seed=0)
-    return time.perf_counter() - start, {"success": outcome.success, "simulated_s": trace.duration_s}
+    wall, cpu, (trace, outcome, _) = timed(lambda: run_parking(method, "parking", seed=0))
+    digest = hashlib.sha256(np.column_stack([trace.t_s, trace.command, trace.sent, trace.odometry, trace.truth]).tobytes())
+    digest.update(repr([(e.stamp_s, e.kind, e.detail) for e in trace.events]).encode() + repr(outcome.row()).encode())
+    return wall, cpu, {"success": outcome.success, "simulated_s": trace.duration_s, "digest": digest.hexdigest()}
 
 def sweep50():
-    start = time.perf_counter()
-    result = sweep(50, methods=("report", "bay"), workers=1, seed=0)
+    wall, cpu, result = timed(lambda: sweep(50, methods=("report", "bay"), workers=1, seed=0))
     rates = {m: result.success_rate(m) for m in result.methods}
-    return time.perf_counter() - start, rates
+    return wall, cpu, {"rates": rates, "digest": hashlib.sha256(repr(result.rows).encode()).hexdigest()}
 
 CASES = {"bay case": lambda: case("bay"), "report case": lambda: case("report"), "sweep": sweep50}
 for line in sys.stdin:
-    seconds, info = CASES[line.strip()]()
-    print(json.dumps({"seconds": seconds, "info": info}), flush=True)
+    wall, cpu, info = CASES[line.strip()]()
+    print(json.dumps({"seconds": wall, "cpu_s": cpu, "info": info}), flush=True)
 """
 
 
@@ -71,24 +81,33 @@ class Worker:
         env = {**os.environ, "PYTHONPATH": str(path)}
         self.process = subprocess.Popen([sys.executable, "-c", WORKER], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env, cwd=path)
 
-    def run(self, case: str) -> tuple[float, object]:
+    def run(self, case: str) -> tuple[float, float, dict]:
+        """(wall time [s], CPU time [s], what the case reports) of one run of ``case``."""
         self.process.stdin.write(case + "\n")
         self.process.stdin.flush()
         answer = json.loads(self.process.stdout.readline())
-        return answer["seconds"], answer["info"]
+        return answer["seconds"], answer["cpu_s"], answer["info"]
 
     def close(self) -> None:
         self.process.stdin.close()
         self.process.wait(timeout=60)
 
 
-def timed(workers: dict[str, Worker], case: str, rounds: int) -> dict[str, list[float]]:
-    samples = {name: [] for name in workers}
+def timed(workers: dict[str, Worker], case: str, rounds: int) -> tuple[dict[str, list[float]], dict[str, list[float]]]:
+    """(wall, CPU) samples [s] of ``case`` in each worker, the workers taking turns."""
+    wall, cpu = {name: [] for name in workers}, {name: [] for name in workers}
     names = list(workers)
     for r in range(rounds):
         for name in names[r % 2 :] + names[: r % 2]:
-            samples[name].append(workers[name].run(case)[0])
-    return samples
+            seconds, cpu_s, _ = workers[name].run(case)
+            wall[name].append(seconds)
+            cpu[name].append(cpu_s)
+    return wall, cpu
+
+
+def load() -> str:
+    one, five, fifteen = os.getloadavg()
+    return f"load average {one:.2f} / {five:.2f} / {fifteen:.2f} (1, 5, 15 min) on {os.cpu_count()} CPUs"
 
 
 def main() -> None:
@@ -100,32 +119,48 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as folder:
         workers = {args.against: Worker(export(args.against, Path(folder))), "this checkout": Worker(ROOT)}
         try:
+            digests, simulated_s = {}, {}
             for name, worker in workers.items():
                 for case in ("bay case", "report case"):
                     worker.run(case)  # warm-up: imports, caches
-                    _, info = worker.run(case)
+                    _, _, info = worker.run(case)
                     if not info["success"]:
                         raise SystemExit(f"{name}: the {case} did not park")
+                    digests[name, case], simulated_s[name, case] = info["digest"], info["simulated_s"]
                     print(f"{name:>16}: {case}, {info['simulated_s']:.1f} s simulated")
+                if args.sweep_rounds:
+                    info = worker.run("sweep")[2]
+                    digests[name, "sweep"] = info["digest"]
+                    print(f"{name:>16}: 50-case sweep success rates {info['rates']}")
+            for case in ("bay case", "report case", "sweep"):
+                if (args.against, case) in digests:
+                    same = digests[args.against, case] == digests["this checkout", case]
+                    print(f"{case}: the two revisions' results {'agree bit for bit' if same else 'DIFFER'} (trace, events, outcome{', every row' if case == 'sweep' else ''})")
+            print(f"before: {load()}")
             results = {}
             for case, rounds in (("bay case", args.rounds), ("report case", args.rounds), ("sweep", args.sweep_rounds)):
                 if rounds:
                     results[case] = timed(workers, case, rounds)
-            for name, worker in workers.items():
-                if args.sweep_rounds:
-                    print(f"{name:>16}: 50-case sweep success rates {worker.run('sweep')[1]}")
+            print(f"after:  {load()}")
         finally:
             for worker in workers.values():
                 worker.close()
-    print(f"\n{'case':<14} {'revision':<16} {'median':>9} {'q1..q3':>19}  ratio to {args.against}")
-    for case, samples in results.items():
-        base = median(samples[args.against])
-        for name, values in samples.items():
+    print(f"\n{'case':<14} {'revision':<16} {'wall median':>11} {'q1..q3':>19} {'CPU median':>11}  wall ratio, CPU ratio to {args.against}")
+    for case, (wall, cpu) in results.items():
+        base, base_cpu = median(wall[args.against]), median(cpu[args.against])
+        for name, values in wall.items():
             q1, q3 = spread(values) if len(values) > 1 else (values[0], values[0])
-            print(f"{case:<14} {name:<16} {median(values):8.3f} s {q1:8.3f}..{q3:<8.3f}  {median(values) / base:5.2f}x")
-    ours = results["bay case"]["this checkout"]
-    peer = results["report case"]["this checkout"]
-    print(f"\nthis checkout: a BayParker case takes {median(ours) / median(peer):.2f}x a report-method case")
+            print(f"{case:<14} {name:<16} {median(values):9.3f} s {q1:8.3f}..{q3:<8.3f} {median(cpu[name]):9.3f} s  "
+                  f"{median(values) / base:5.2f}x {median(cpu[name]) / base_cpu:5.2f}x")
+    bay_wall, bay_cpu = results["bay case"]
+    ours, ours_cpu = median(bay_wall["this checkout"]), median(bay_cpu["this checkout"])
+    print(f"\nthis checkout: a BayParker case {ours:.3f} s wall ({simulated_s['this checkout', 'bay case'] / ours:.0f}x real time), "
+          f"{ours_cpu:.3f} s CPU (target: at most 0.15 s, 200x real time); "
+          f"a report-method case {median(results['report case'][0]['this checkout']):.3f} s wall")
+    if "sweep" in results:
+        sweep_wall, sweep_cpu = results["sweep"]
+        print(f"this checkout: the 50-case two-method sweep on one core {median(sweep_wall['this checkout']):.2f} s wall, "
+              f"{median(sweep_cpu['this checkout']):.2f} s CPU (target: at most 10 s)")
     print(f"measured {time.strftime('%Y-%m-%d %H:%M')}, rounds {args.rounds} (cases) and {args.sweep_rounds} (sweep)")
 
 

@@ -25,28 +25,15 @@ import numpy as np
 
 import timing
 from baseline import describe, load_baseline
-from bench_minute import CONTROL_DT_S, LIDAR_EVERY, MINUTE_S, WAYPOINTS_W, WaypointLoop
+from bench_minute import CONTROL_DT_S, LIDAR_EVERY, MINUTE_S, simulated_minute
 import turtlelab
 
 DEFAULT_BASELINE = "76db6a1"  # main before the speed work
 
 
 def minute(package, robot, scans: list | None = None):
-    """One simulated minute of the loop on ``robot`` with ``package``'s run(); the trace."""
-    robot.reset(seed=1)
-    loop = WaypointLoop(WAYPOINTS_W)
-
-    def controller(obs):
-        if round(obs.t_s / CONTROL_DT_S) % LIDAR_EVERY == 0:
-            scan = obs.scan
-            loop.see(scan.ranges_m, scan.valid)
-            if scans is not None:
-                scans.append(scan.ranges_m)
-        return loop.command(obs.pose)
-
-    trace = importlib.import_module(f"{package.__name__}.run").run(robot, controller, dt_s=CONTROL_DT_S, max_time_s=MINUTE_S)
-    assert not trace.collided and loop.reached >= len(WAYPOINTS_W), "the loop did not do its task"
-    return trace
+    """bench_minute's simulated minute on ``robot`` through ``package``'s own run(); the trace."""
+    return simulated_minute(robot, importlib.import_module(f"{package.__name__}.run").run, scans)[1]
 
 
 def load() -> str:
