@@ -32,6 +32,7 @@ from .frames import wrap_angle
 __all__ = ["BayFix", "locate_bay", "bay_wall_residuals"]
 
 _BACK, _LEFT, _RIGHT = 0, 1, 2
+_DAMPING = 1e-6 * np.eye(3)  # the lambda I of the Gauss-Newton step
 
 
 @dataclass(frozen=True)
@@ -178,7 +179,7 @@ def locate_bay(
         J[:, 1] = np.where(is_back, -s, -c)
         J[:, 2] = np.where(is_back, qy, -qx)
         # Gauss-Newton step with a little damping:  (J^T J + lambda I) delta = -J^T r
-        delta = np.linalg.solve(J.T @ J + 1e-6 * np.eye(3), -J.T @ r)
+        delta = np.linalg.solve(J.T @ J + _DAMPING, -J.T @ r)
         pose = pose + delta
         pose[2] = wrap_angle(pose[2])
         if np.max(np.abs(delta)) < 1e-4:

@@ -66,6 +66,8 @@ def robot_to_world(points_R, pose_WR) -> np.ndarray:
     x, y, theta = pose_WR
     p = np.asarray(points_R, dtype=float)
     c, s = np.cos(theta), np.sin(theta)
+    if p.shape == (2,):  # one point: the same products, without the stacking
+        return np.array([c * p[0] - s * p[1] + x, s * p[0] + c * p[1] + y])
     return np.stack([c * p[..., 0] - s * p[..., 1] + x, s * p[..., 0] + c * p[..., 1] + y], axis=-1)
 
 
