@@ -93,16 +93,16 @@ class Worker:
         self.process.wait(timeout=60)
 
 
-def timed(workers: dict[str, Worker], case: str, rounds: int) -> tuple[dict[str, list[float]], dict[str, list[float]]]:
-    """(wall, CPU) samples [s] of ``case`` in each worker, the workers taking turns."""
-    wall, cpu = {name: [] for name in workers}, {name: [] for name in workers}
+def timed(workers: dict[str, Worker], case: str, rounds: int) -> tuple[dict[str, list[float]], dict[str, list[float]], dict[str, dict]]:
+    """(wall, CPU) samples [s] of ``case`` in each worker, the workers taking turns; and each worker's last report."""
+    wall, cpu, info = {name: [] for name in workers}, {name: [] for name in workers}, {}
     names = list(workers)
     for r in range(rounds):
         for name in names[r % 2 :] + names[: r % 2]:
-            seconds, cpu_s, _ = workers[name].run(case)
+            seconds, cpu_s, info[name] = workers[name].run(case)
             wall[name].append(seconds)
             cpu[name].append(cpu_s)
-    return wall, cpu
+    return wall, cpu, info
 
 
 def load() -> str:
@@ -128,20 +128,20 @@ def main() -> None:
                         raise SystemExit(f"{name}: the {case} did not park")
                     digests[name, case], simulated_s[name, case] = info["digest"], info["simulated_s"]
                     print(f"{name:>16}: {case}, {info['simulated_s']:.1f} s simulated")
-                if args.sweep_rounds:
-                    info = worker.run("sweep")[2]
-                    digests[name, "sweep"] = info["digest"]
-                    print(f"{name:>16}: 50-case sweep success rates {info['rates']}")
-            for case in ("bay case", "report case", "sweep"):
-                if (args.against, case) in digests:
-                    same = digests[args.against, case] == digests["this checkout", case]
-                    print(f"{case}: the two revisions' results {'agree bit for bit' if same else 'DIFFER'} (trace, events, outcome{', every row' if case == 'sweep' else ''})")
             print(f"before: {load()}")
             results = {}
             for case, rounds in (("bay case", args.rounds), ("report case", args.rounds), ("sweep", args.sweep_rounds)):
                 if rounds:
-                    results[case] = timed(workers, case, rounds)
+                    *results[case], infos = timed(workers, case, rounds)
+                    if case == "sweep":  # its results: from the timed runs (a sweep takes long)
+                        for name, info in infos.items():
+                            digests[name, case] = info["digest"]
+                            print(f"{name:>16}: 50-case sweep success rates {info['rates']}")
             print(f"after:  {load()}")
+            for case in ("bay case", "report case", "sweep"):
+                if (args.against, case) in digests:
+                    same = digests[args.against, case] == digests["this checkout", case]
+                    print(f"{case}: the two revisions' results {'agree bit for bit' if same else 'DIFFER'} (trace, events, outcome{', every row' if case == 'sweep' else ''})")
         finally:
             for worker in workers.values():
                 worker.close()
