@@ -51,7 +51,7 @@ def case(method):
     wall, cpu, (trace, outcome, _) = timed(lambda: run_parking(method, "parking", seed=0))
     digest = hashlib.sha256(np.column_stack([trace.t_s, trace.command, trace.sent, trace.odometry, trace.truth]).tobytes())
     digest.update(repr([(e.stamp_s, e.kind, e.detail) for e in trace.events]).encode() + repr(outcome.row()).encode())
-    return wall, cpu, {"success": outcome.success, "simulated_s": trace.duration_s, "digest": digest.hexdigest()}
+    return wall, cpu, {"success": bool(outcome.success), "simulated_s": float(trace.duration_s), "digest": digest.hexdigest()}
 
 def sweep50():
     wall, cpu, result = timed(lambda: sweep(50, methods=("report", "bay"), workers=1, seed=0))
