@@ -32,6 +32,7 @@ from .frames import wrap_angle
 __all__ = ["BayFix", "locate_bay", "bay_wall_residuals"]
 
 _BACK, _LEFT, _RIGHT = 0, 1, 2
+_DAMPING = 1e-6 * np.eye(3)  # the lambda I of the Gauss-Newton step
 
 
 @dataclass(frozen=True)
@@ -66,7 +67,8 @@ def _wall_distances(qx, qy, half_depth_m: float, half_width_m: float) -> np.ndar
 
 def _nearest_wall(qx, qy, half_depth_m: float, half_width_m: float) -> tuple[np.ndarray, np.ndarray]:
     """(distance to the nearest wall, its index) of each bay-frame point: ``_wall_distances``
-    without the stacked array, for the fit's inner loop."""
+    without the stacked array, for the fit's inner loop and the coarse search (the same
+    minimum, bit for bit: the side wall on the point's side is never farther than the other)."""
     over_x = np.maximum(np.abs(qx) - half_depth_m, 0.0)
     back = np.hypot(qx - half_depth_m, np.maximum(np.abs(qy) - half_width_m, 0.0))
     # the nearer side wall is the one on the point's side: |qy - w/2| vs |qy + w/2|
@@ -111,7 +113,7 @@ def _best_hypothesis(points, hypotheses, size_m, gate_m: float) -> np.ndarray:
     1 at a wall and 0 beyond ``gate_m``; all hypotheses are scored at once."""
     qx, qy = _to_bay(points, hypotheses)  # (m, n) each
     half_depth, half_width = 0.5 * size_m[0], 0.5 * size_m[1]
-    residual = _wall_distances(qx, qy, half_depth, half_width).min(axis=-1)
+    residual, _ = _nearest_wall(qx, qy, half_depth, half_width)
     score = np.clip(1.0 - (residual / gate_m) ** 2, 0.0, None).sum(axis=1)
     # a bay is empty: a point well inside its clear area counts against the hypothesis
     score -= np.count_nonzero(_well_inside(qx, qy, half_depth, half_width, gate_m), axis=1)
@@ -177,7 +179,7 @@ def locate_bay(
         J[:, 1] = np.where(is_back, -s, -c)
         J[:, 2] = np.where(is_back, qy, -qx)
         # Gauss-Newton step with a little damping:  (J^T J + lambda I) delta = -J^T r
-        delta = np.linalg.solve(J.T @ J + 1e-6 * np.eye(3), -J.T @ r)
+        delta = np.linalg.solve(J.T @ J + _DAMPING, -J.T @ r)
         pose = pose + delta
         pose[2] = wrap_angle(pose[2])
         if np.max(np.abs(delta)) < 1e-4:
