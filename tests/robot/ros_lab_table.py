@@ -15,15 +15,17 @@ on a real robot. ``connects``: lab 05 computes on scans of hand-placed posts and
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from dataclasses import dataclass, replace
 
 
-class RosLab(NamedTuple):
+@dataclass(frozen=True)
+class RosLab:
     world: str
     profile: str
     real_time_factor: float
     ground_truth: bool
     connects: bool = True
+    lidar: str = "lds01"
 
 
 ROS2_LABS = {
@@ -46,7 +48,12 @@ BY_HAND_LABS = {
 
 # the labs that drive, on ROS 1; labs 06 and 07 are left out for their cost (see test_ros_notebooks_noetic.py)
 NOETIC_LABS = {
-    name: lab._replace(profile="noetic", real_time_factor=4.0)
+    name: replace(lab, profile="noetic", real_time_factor=4.0)
     for name, lab in ROS2_LABS.items()
     if name in ("01_frames.ipynb", "02_move_to.ipynb", "03_square.ipynb", "04_ekf.ipynb")
+}
+
+# the LDS-02 (LD08) on ROS 2: lab 01, the cheapest lab that reads every beam (test_ros_notebooks_lds02.py)
+LDS02_LABS = {
+    "01_frames.ipynb": RosLab("square", "humble", 4.0, False, lidar="lds02"),
 }
