@@ -8,6 +8,7 @@ robot's seconds, and a robot without /clock (a real one) keeps wall time.
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 
@@ -152,7 +153,11 @@ FAST = 10.0
 
 
 def deadman_on(bot, robot):
-    """(the server's simulated seconds, wall seconds) from a command to the robot stopping by itself."""
+    """From a command to the robot stopping by itself: (the server's simulated seconds, wall
+    seconds, the robot's seconds as the ros backend counts them to its "deadman" event, NaN
+    without one). The server's count starts when its poll sees the command, a loaded machine's
+    moment late; the backend's count is the one the deadman keeps."""
+    sent_s = robot.time()
     robot.drive(0.1, 0.0)
     deadline = time.monotonic() + 3.0
     while bot.command() == (0.0, 0.0) and time.monotonic() < deadline:
@@ -161,7 +166,12 @@ def deadman_on(bot, robot):
     while bot.command() != (0.0, 0.0) and time.monotonic() < deadline:
         time.sleep(0.001)
     assert bot.command() == (0.0, 0.0), "the robot never stopped"
-    return bot.sim_time() - t_sim, time.monotonic() - t_wall
+    sim_s, wall_s = bot.sim_time() - t_sim, time.monotonic() - t_wall
+    stops_s = []
+    while not stops_s and time.monotonic() < deadline:  # the zero command goes out before the event is noted
+        stops_s = [event.stamp_s for event in robot.pop_events() if event.kind == "deadman"]
+        time.sleep(0.001)
+    return sim_s, wall_s, (stops_s[0] - sent_s if stops_s else math.nan)
 
 
 @pytest.mark.slow  # a fast virtual robot beside a loaded machine: in the full suite only
@@ -172,11 +182,11 @@ def test_the_deadman_stops_a_fast_virtual_robot_after_half_a_second_of_its_time(
         try:
             assert robot.follows_sim_time
             robot.sleep(0.3)  # the robot's time: the loop's period too
-            sim_s, wall_s = deadman_on(bot, robot)
-            kinds = [e.kind for e in robot.pop_events()]
+            sim_s, wall_s, robot_s = deadman_on(bot, robot)
         finally:
             robot.close()
-    assert 0.45 <= sim_s < 0.9 and "deadman" in kinds  # half a second of the robot's time, however fast it ran
+    assert 0.5 <= robot_s < 0.9, f"expected the deadman after half a second of the robot's time, it stopped after {robot_s:.3f} s"
+    assert sim_s < 0.9  # and the server saw no more of its time pass, however fast it ran
     if profile == "humble":  # (noetic's 200 Hz IMU keeps a busy machine's server near real time)
         assert wall_s < sim_s  # faster than real time: a wall-time deadman would have let it drive on
 
@@ -187,7 +197,7 @@ def test_without_clock_a_fast_virtual_robot_drives_many_of_its_seconds_on_a_wall
         robot = turtlelab.connect("ros", port=bot.port)
         try:
             assert not robot.follows_sim_time
-            sim_s, wall_s = deadman_on(bot, robot)
+            sim_s, wall_s, _ = deadman_on(bot, robot)
         finally:
             robot.close()
     assert 0.45 < wall_s < 3.0  # the wall deadman (a loaded machine adds its delays)
