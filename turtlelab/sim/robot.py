@@ -24,8 +24,6 @@ contract, None on a robot), ``place()``, ``reset()``, ``world``.
 from __future__ import annotations
 
 import math
-from itertools import accumulate
-
 import numpy as np
 
 from .._validate import pose_array
@@ -51,24 +49,74 @@ _BOUND_SLACK_M = 1e-9  # a remembered clearance bound must beat the margin by th
 _EPS = np.finfo(float).eps
 
 
-def _arcs(start, distances_m, turns_rad) -> list[tuple[float, float, float]]:
-    """The poses (x, y, theta) after each arc from ``start`` = (x, y, theta): ``kinematics.integrate_poses``.
+def _arcs(start, distances_m, turns_rad, *, every: bool = True):
+    """The poses (x, y, theta) after each arc from ``start`` = (x, y, theta): ``kinematics.integrate_poses``;
+    with ``every=False`` the last pose only.
 
     Arc k has length ``distances_m[k]`` and turns by ``turns_rad[k]`` (lists of floats). For
     the ten arcs of one ``sleep`` plain floats beat numpy's per-call cost; the operations are
-    integrate_poses' own, in its order (``accumulate`` is its cumsum), so the bits are too:
+    integrate_poses' own, in its order (the running sums are its cumsums, started at -0.0,
+    which adds nothing, not even a sign), so the bits are too:
         theta'_k = theta + sum_{j <= k} dtheta_j
         x'_k = x + sum_{j <= k} d_j cos(theta'_j - dtheta_j / 2) sinc(dtheta_j / 2)   (y: sin)
+    and theta'_k wrapped to (-pi, pi] as ``frames.wrap_angle`` does. The first k + 1 arcs
+    give the first k + 1 poses, bit for bit, whatever follows them.
     """
     x, y, theta = start
-    theta_after = [theta + turned for turned in accumulate(turns_rad)]
-    mid = [(after - turn) + 0.5 * turn for after, turn in zip(theta_after, turns_rad)]  # each arc's mean heading
-    half = [math.pi * (turn / (2.0 * math.pi)) or _EPS for turn in turns_rad]  # np.sinc's argument, never 0
-    shrink = [math.sin(h) / h for h in half]  # sinc(dtheta / 2): the chord over the arc
-    xs = accumulate(d * (math.cos(m) * k) for d, m, k in zip(distances_m, mid, shrink))
-    ys = accumulate(d * (math.sin(m) * k) for d, m, k in zip(distances_m, mid, shrink))
-    # theta wrapped to (-pi, pi] as frames.wrap_angle does
-    return [(x + dx, y + dy, math.pi - (math.pi - after) % (2.0 * math.pi)) for dx, dy, after in zip(xs, ys, theta_after)]
+    cos, sin, pi, two_pi = math.cos, math.sin, math.pi, 2.0 * math.pi
+    turned = dx = dy = -0.0
+    poses = []
+    after = theta
+    for d, turn in zip(distances_m, turns_rad):
+        turned += turn
+        after = theta + turned
+        mid = (after - turn) + 0.5 * turn  # the arc's mean heading
+        half = pi * (turn / two_pi) or _EPS  # np.sinc's argument, never 0
+        shrink = sin(half) / half  # sinc(dtheta / 2): the chord over the arc
+        dx += d * (cos(mid) * shrink)
+        dy += d * (sin(mid) * shrink)
+        if every:
+            poses.append((x + dx, y + dy, pi - (pi - after) % two_pi))
+    return poses if every else (x + dx, y + dy, pi - (pi - after) % two_pi)
+
+
+def _sum(values: list[float]) -> float:
+    """``float(np.sum(values))`` of a list of floats, bit for bit: numpy's pairwise sum, which
+    for up to 128 values adds them into eight partial sums (below eight, in turn)."""
+    n = len(values)
+    if n < 8:
+        total = -0.0
+        for value in values:
+            total += value
+        return total
+    if n > 128:
+        return float(np.sum(values))
+    r0, r1, r2, r3, r4, r5, r6, r7 = values[:8]
+    for i in range(8, n - n % 8, 8):
+        a0, a1, a2, a3, a4, a5, a6, a7 = values[i : i + 8]
+        r0, r1, r2, r3, r4, r5, r6, r7 = r0 + a0, r1 + a1, r2 + a2, r3 + a3, r4 + a4, r5 + a5, r6 + a6, r7 + a7
+    total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    for value in values[n - n % 8 :]:
+        total += value
+    return total
+
+
+class _Normals:
+    """Standard normals of ``rng`` in the order it draws them, taken a few at a time: drawn
+    ``block`` at once (a Generator draws the same numbers in blocks as one at a time)."""
+
+    def __init__(self, rng: np.random.Generator, block: int = 4096):
+        self._rng, self._block = rng, block
+        self._values: list[float] = []
+        self._next = 0
+
+    def take(self, n: int) -> list[float]:
+        """The next ``n`` normals."""
+        if self._next + n > len(self._values):
+            self._values = self._values[self._next :] + self._rng.standard_normal(max(self._block, n)).tolist()
+            self._next = 0
+        start, self._next = self._next, self._next + n
+        return self._values[start : self._next]
 
 
 class SimRobot(Robot):
@@ -129,6 +177,10 @@ class SimRobot(Robot):
         self._radius_scale = 1.0 + draw(0.0, n.wheel_radius_error, size=2)  # (left, right), true / nominal
         self._half_track_true_m = self.spec.half_track_m * (1.0 + draw(0.0, n.half_track_error))
         self._gyro_bias_radps = float(draw(0.0, n.gyro_bias_radps))
+        self._radius_left, self._radius_right = self._radius_scale.tolist()
+        # each step's wheel slip (left, right) and gyro noise: standard normals read in order, drawn in blocks
+        self._slip_normals = _Normals(self._rng_motion)
+        self._gyro_normals = _Normals(self._rng_imu)
 
         self._t = 0.0
         self._command = (0.0, 0.0)
@@ -202,46 +254,53 @@ class SimRobot(Robot):
         # 1. encoders: the wheels track their setpoints
         v_left_enc, v_right_enc = unicycle_to_wheels(v_cmd, w_cmd, self.spec.half_track_m)
         v_enc = 0.5 * (v_left_enc + v_right_enc)
-        # 2. the floor: true radius and slip, columns (left, right)
-        slip = self._rng_motion.normal(0.0, noise.wheel_slip * math.sqrt(SUBSTEP_S / h), size=(n_steps, 2))
-        wheels = (1.0 + slip) * (v_left_enc * self._radius_scale[0], v_right_enc * self._radius_scale[1])
-        v_left, v_right = wheels[:, 0], wheels[:, 1]
-        v_true = 0.5 * (v_right + v_left)
-        w_true = (v_right - v_left) / (2.0 * self._half_track_true_m)
+        # 2. the floor: true radius and slip, (left, right) per step; plain floats, numpy's operations
+        #    in numpy's order (normal(0, s) is 0 + s z), so the bits are the ones the arrays gave
+        slip_sigma = noise.wheel_slip * math.sqrt(SUBSTEP_S / h)
+        z = self._slip_normals.take(2 * n_steps)
+        left, right = v_left_enc * self._radius_left, v_right_enc * self._radius_right
+        two_track = 2.0 * self._half_track_true_m
+        v_true, w_true = [], []
+        for k in range(0, 2 * n_steps, 2):
+            v_left, v_right = (1.0 + (0.0 + slip_sigma * z[k])) * left, (1.0 + (0.0 + slip_sigma * z[k + 1])) * right
+            v_true.append(0.5 * (v_right + v_left))
+            w_true.append((v_right - v_left) / two_track)
         # 3. the gyro reads w + bias + white noise (its own generator: drawn before the contact test, the same numbers)
-        gyro_noise = self._rng_imu.normal(0.0, noise.gyro_noise_density_radps_rthz / math.sqrt(h), size=n_steps)
-        gyro = w_true + self._gyro_bias_radps + gyro_noise
+        gyro_sigma = noise.gyro_noise_density_radps_rthz / math.sqrt(h)
+        gyro_noise = [0.0 + gyro_sigma * g for g in self._gyro_normals.take(n_steps)]
+        bias = self._gyro_bias_radps
 
-        poses = np.array(_arcs(self._pose_true.tolist(), (v_true * h).tolist(), (w_true * h).tolist()))
+        poses = _arcs(self._pose_true.tolist(), [v * h for v in v_true], [w * h for w in w_true])
         blocked_at = self._first_contact(poses, v_true, w_true, h)
-        self._clearance_moved(float(np.sum(np.abs(v_true))) * h)
+        self._clearance_moved(_sum([abs(v) for v in v_true]) * h)
         if blocked_at is not None:
             k, contact_pose = blocked_at
-            poses[k:] = contact_pose
-            w_true[k:] = 0.0
+            contact = tuple(float(c) for c in contact_pose)
+            poses[k:] = [contact] * (n_steps - k)
+            w_true[k:] = [0.0] * (n_steps - k)
             if not self._in_contact:
-                self._record_event("collision", pose=contact_pose.tolist(), command=[v_cmd, w_cmd])
+                self._record_event("collision", pose=list(contact), command=[v_cmd, w_cmd])
             self._in_contact = True
-            gyro = w_true + self._gyro_bias_radps + gyro_noise
         else:
             self._in_contact = False
+        gyro = [(w + bias) + g for w, g in zip(w_true, gyro_noise)]
 
         # 4. odometry: encoder distance along the IMU heading
-        yaw_steps = gyro * h
-        odom = _arcs(self._pose_odom.tolist(), [v_enc * h] * n_steps, yaw_steps.tolist())
+        yaw_steps = [g * h for g in gyro]
+        odom = _arcs(self._pose_odom.tolist(), [v_enc * h] * n_steps, yaw_steps, every=False)  # its last pose is all anyone reads
 
         self._t = t_start + dt_s
-        self._pose_true = poses[-1].copy()
-        self._pose_odom = np.array(odom[-1])
-        self._gyro_radps = float(gyro[-1])
-        self._imu_yaw += float(yaw_steps.sum())
+        self._pose_true = np.array(poses[-1])
+        self._pose_odom = np.array(odom)
+        self._gyro_radps = gyro[-1]
+        self._imu_yaw += _sum(yaw_steps)
         self._encoder_twist = (v_enc, (v_right_enc - v_left_enc) / (2.0 * self.spec.half_track_m))
 
         # the LiDAR: every revolution that ended in (t_start, t]; the latest one is the scan
         while self._next_revolution_s <= self._t + 1e-9 * self._revolution.period_s:
             end_s, ended = self._next_revolution_s, self._revolution
             k = min(n_steps - 1, max(0, round((end_s - t_start) / h) - 1))
-            self._scan_pose, self._scan_stamp, self._scan_revolution, self._scan = poses[k].copy(), end_s, ended, None
+            self._scan_pose, self._scan_stamp, self._scan_revolution, self._scan = np.array(poses[k]), end_s, ended, None
             self._revolution = self._revolutions.next()
             if self._revolutions.steady:  # on a grid of whole periods, as a steady LiDAR turns: no drift over a long run
                 self._next_revolution_s = (round(end_s / ended.period_s) + 1) * ended.period_s
@@ -275,6 +334,8 @@ class SimRobot(Robot):
     def _first_contact(self, poses, v_true, w_true, h):
         """(k, pose) of the first internal step whose arc would touch anything, or None.
 
+        ``poses``: the (x, y, theta) after each step; ``v_true``, ``w_true``: each step's speeds (floats).
+
         Contact is continuous: every pose along every arc counts, not only the ends of the
         10 ms steps, so no speed carries the footprint through a wall.
 
@@ -288,10 +349,11 @@ class SimRobot(Robot):
         (``_sweep_step``).
         """
         radius = self.spec.bounding_radius_m
-        reach = np.abs(v_true) * h + radius * np.abs(w_true) * h  # (n,) d_k [m]
-        if not self._in_contact and self._clear_by_more_than(radius + float(np.sum(reach))):
+        reach_m = [abs(v) * h + radius * abs(w) * h for v, w in zip(v_true, w_true)]  # d_k [m]
+        if not self._in_contact and self._clear_by_more_than(radius + _sum(reach_m)):
             return None
-        ends = np.concatenate([self._pose_true[None, :], poses])  # step k runs from ends[k] to ends[k + 1]
+        reach, v_true, w_true = np.array(reach_m), np.asarray(v_true), np.asarray(w_true)
+        ends = np.concatenate([self._pose_true[None, :], np.asarray(poses)])  # step k runs from ends[k] to ends[k + 1]
         margin = 0.5 * np.maximum(np.append(reach, 0.0), np.insert(reach, 0, 0.0))  # each end: half its steps' larger reach
         near = footprints_touch(self.world, ends, self.spec, margin)
         gaps: dict[int, float] = {}  # exact footprint clearance of ends[i], computed when needed
