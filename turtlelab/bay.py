@@ -33,6 +33,7 @@ __all__ = ["BayFix", "locate_bay", "bay_wall_residuals"]
 
 _BACK, _LEFT, _RIGHT = 0, 1, 2
 _DAMPING = 1e-6 * np.eye(3)  # the lambda I of the Gauss-Newton step
+_BLOCK_ELEMENTS = 16384  # hypotheses x points scored at once by the coarse search (arrays of 128 kB)
 
 
 @dataclass(frozen=True)
@@ -110,14 +111,63 @@ def _hypotheses(guess, window_m: float, window_rad: float, step_m: float, step_r
 
 def _best_hypothesis(points, hypotheses, size_m, gate_m: float) -> np.ndarray:
     """The hypothesis (3,) whose walls explain most points: each point scores a truncated quadratic,
-    1 at a wall and 0 beyond ``gate_m``; all hypotheses are scored at once."""
-    qx, qy = _to_bay(points, hypotheses)  # (m, n) each
-    half_depth, half_width = 0.5 * size_m[0], 0.5 * size_m[1]
-    residual, _ = _nearest_wall(qx, qy, half_depth, half_width)
-    score = np.clip(1.0 - (residual / gate_m) ** 2, 0.0, None).sum(axis=1)
-    # a bay is empty: a point well inside its clear area counts against the hypothesis
-    score -= np.count_nonzero(_well_inside(qx, qy, half_depth, half_width, gate_m), axis=1)
+    1 at a wall and 0 beyond ``gate_m``.
+
+    The (m, n) arrays of every hypothesis and point are the costly part of a fit, so they are
+    scored in blocks of hypotheses small enough to stay in the processor's cache (``_scores``;
+    each hypothesis's sum is its own row's, so the blocks change no bit).
+    """
+    # in blocks of hypotheses whose arrays stay in the processor's cache (each row is scored alone)
+    rows = max(1, _BLOCK_ELEMENTS // max(1, len(points)))
+    score = np.concatenate([_scores(points, hypotheses[k : k + rows], size_m, gate_m) for k in range(0, len(hypotheses), rows)])
     return hypotheses[int(np.argmax(score))]
+
+
+def _scores(points, hypotheses, size_m, gate_m: float) -> np.ndarray:
+    """(m,) the score of each hypothesis (``_best_hypothesis``).
+
+    The arithmetic of ``_to_bay``, ``_nearest_wall`` (its distance only) and ``_well_inside``,
+    done in place, each |q_x| and |q_y| once, hypot only where it can score (``_gated_hypot``):
+    the same operations on the same numbers, so the same sums bit for bit.
+    """
+    half_depth, half_width = 0.5 * size_m[0], 0.5 * size_m[1]
+    theta = hypotheses[:, 2:3]
+    c, s = np.cos(theta), np.sin(theta)
+    dx = points[:, 0] - hypotheses[:, 0:1]  # (m, n)
+    dy = points[:, 1] - hypotheses[:, 1:2]
+    qx = c * dx
+    qx += s * dy  # q = R(theta)^T (p - t)
+    qy = c * dy
+    qy -= s * dx  # -s dx + c dy, as c dy - s dx: the same two products, one sum
+    abs_qx, abs_qy = np.abs(qx, out=dx), np.abs(qy, out=dy)
+    # the nearest wall's distance (``_nearest_wall``): back = hypot(qx - d/2, max(|qy| - w/2, 0)),
+    # side = hypot(|qy| - w/2, max(|qx| - d/2, 0))
+    over_y = abs_qy - half_width
+    over_x = np.maximum(abs_qx - half_depth, 0.0)
+    back = _gated_hypot(np.abs(np.subtract(qx, half_depth, out=qx), out=qx), np.maximum(over_y, 0.0), gate_m)
+    side = _gated_hypot(np.abs(over_y, out=over_y), over_x, gate_m)
+    residual = np.minimum(back, side, out=back)
+    residual /= gate_m
+    np.square(residual, out=residual)
+    score = np.maximum(np.subtract(1.0, residual, out=residual), 0.0, out=residual).sum(axis=1)
+    # a bay is empty: a point well inside its clear area counts against the hypothesis (``_well_inside``)
+    inside = abs_qx < half_depth - gate_m
+    inside &= abs_qy < half_width - gate_m
+    score -= np.count_nonzero(inside, axis=1)
+    return score
+
+
+def _gated_hypot(a, b, gate_m: float) -> np.ndarray:
+    """hypot(a, b) of arrays a, b >= 0 where it is below ``gate_m``; elsewhere a number >= ``gate_m``.
+
+    A score that is 0 beyond the gate needs no more: hypot(a, b) >= max(a, b), with equality
+    when b = 0 (hypot is exact then). So max(a, b) stands for hypot wherever it is at the gate
+    or beyond, or b = 0, and hypot is computed only for the rest, which is few of the points.
+    """
+    bound = np.maximum(a, b)
+    exact = b > 0.0
+    exact &= bound < gate_m
+    return np.hypot(a, b, out=bound, where=exact)
 
 
 def _well_inside(qx, qy, half_depth_m: float, half_width_m: float, gate_m: float):
