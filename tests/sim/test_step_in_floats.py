@@ -1,7 +1,7 @@
 """The simulator's step and the bay's coarse search in plain floats and blocks give numpy's bits.
 
 ``SimRobot._advance`` integrates its ten arcs, sums and noise in plain floats, and
-``bay._best_hypothesis`` scores its hypotheses in blocks, in place; each is checked here
+``_best_hypothesis`` scores its hypotheses in blocks, in place; each is checked here
 against the array expression it replaced, bit for bit (``test_seeded_digest.py`` checks
 whole runs against the package before the speed work).
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from turtlelab import bay
+from turtlelab.bay import _best_hypothesis, _hypotheses, _nearest_wall, _scores, _to_bay, _well_inside
 from turtlelab.kinematics import integrate_poses
 from turtlelab.sim.robot import _arcs, _Normals, _sum
 
@@ -52,11 +52,11 @@ def test_arcs_are_integrate_poses_and_the_last_alone_is_the_last():
 
 def best_hypothesis_as_it_was(points, hypotheses, size_m, gate_m):
     """The coarse search before the blocks: every hypothesis at once, through _to_bay and _nearest_wall."""
-    qx, qy = bay._to_bay(points, hypotheses)
+    qx, qy = _to_bay(points, hypotheses)
     half_depth, half_width = 0.5 * size_m[0], 0.5 * size_m[1]
-    residual, _ = bay._nearest_wall(qx, qy, half_depth, half_width)
+    residual, _ = _nearest_wall(qx, qy, half_depth, half_width)
     score = np.clip(1.0 - (residual / gate_m) ** 2, 0.0, None).sum(axis=1)
-    score -= np.count_nonzero(bay._well_inside(qx, qy, half_depth, half_width, gate_m), axis=1)
+    score -= np.count_nonzero(_well_inside(qx, qy, half_depth, half_width, gate_m), axis=1)
     return score
 
 
@@ -75,9 +75,9 @@ def test_coarse_search_scores_are_the_plain_ones(n_points):
     c, s = np.cos(guess[2]), np.sin(guess[2])
     on_walls = guess[:2] + q_B @ np.array([[c, s], [-s, c]])  # p_W = t + R q_B
     points = np.concatenate([on_walls, guess[:2] + rng.uniform(-0.4, 0.4, (n_points - n_wall, 2))])
-    hypotheses = bay._hypotheses(guess, 0.18, 0.20, 0.045, 0.05)
+    hypotheses = _hypotheses(guess, 0.18, 0.20, 0.045, 0.05)
     for gate in (0.02, 0.06):
-        blocks = np.concatenate([bay._scores(points, hypotheses[k : k + 50], size, gate) for k in range(0, len(hypotheses), 50)])
+        blocks = np.concatenate([_scores(points, hypotheses[k : k + 50], size, gate) for k in range(0, len(hypotheses), 50)])
         np.testing.assert_array_equal(bits(blocks), bits(best_hypothesis_as_it_was(points, hypotheses, size, gate)))
         expected = hypotheses[int(np.argmax(best_hypothesis_as_it_was(points, hypotheses, size, gate)))]
-        np.testing.assert_array_equal(bay._best_hypothesis(points, hypotheses, size, gate), expected)
+        np.testing.assert_array_equal(_best_hypothesis(points, hypotheses, size, gate), expected)
