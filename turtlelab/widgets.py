@@ -207,11 +207,18 @@ class TuningPanel:
         self._changing = list(changed or [])
 
     def png(self) -> bytes:
-        """The figure as last drawn, as PNG (what the panel shows)."""
+        """The figure as last drawn, as PNG (what the panel shows).
+
+        Fast rather than small: zlib's quickest level, and RGB when the figure is opaque (its
+        alpha is 255 everywhere then), a quarter fewer bytes to filter and compress.
+        """
         from PIL import Image as PILImage
 
         buffer = io.BytesIO()
-        PILImage.frombuffer("RGBA", self._canvas.get_width_height(), self._canvas.buffer_rgba()).save(buffer, "png", compress_level=1)
+        image = PILImage.frombuffer("RGBA", self._canvas.get_width_height(), self._canvas.buffer_rgba())
+        if self.figure.get_facecolor()[3] == 1.0:
+            image = image.convert("RGB")
+        image.save(buffer, "png", compress_level=1)
         return buffer.getvalue()
 
     def _show(self) -> None:

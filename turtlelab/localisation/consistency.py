@@ -12,6 +12,8 @@ it is too cautious (P too large).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from .._validate import finite_float, integer_at_least, probability_float
@@ -23,10 +25,14 @@ __all__ = ["chi2_quantile", "chi2_bounds", "nees", "share_inside"]
 
 def chi2_quantile(probability: float, dof: int) -> float:
     """The value below which a chi-square variable with ``dof`` degrees of freedom falls with ``probability``."""
+    return _chi2_quantile(probability_float("probability", probability), integer_at_least("dof", dof, 1))
+
+
+@functools.lru_cache(maxsize=64)
+def _chi2_quantile(p: float, dof: int) -> float:
+    # kept: every filter made (a tuning panel makes one per change) asks for the same gate
     from scipy.stats import chi2
 
-    p = probability_float("probability", probability)
-    dof = integer_at_least("dof", dof, 1)
     return float(chi2.ppf(p, dof))
 
 

@@ -39,10 +39,9 @@ from .consistency import chi2_quantile
 from .landmarks import Detections, LandmarkMap, Match, associate, detect_landmarks
 from .models import (
     arc_from_poses,
-    landmark_jacobian,
-    landmark_measurement,
     motion_jacobians,
     motion_model,
+    range_bearing_model,
     residual_angle,
     residual_range_bearing,
     yaw_jacobian,
@@ -99,11 +98,15 @@ class EkfNoise:
         heading and distance noise are larger than for gyro-aided odometry."""
         return cls(**{"distance_fraction": 0.05, "heading_per_m": 0.1, **changes})
 
-    def motion_covariance(self, d_m: float, dtheta_rad: float, dt_s: float) -> np.ndarray:
-        """M (2, 2): the covariance of u = [d, dtheta] for one step."""
+    def motion_variances(self, d_m: float, dtheta_rad: float, dt_s: float) -> tuple[float, float]:
+        """(sigma_d^2, sigma_dtheta^2): the diagonal of M for one step (u's two errors are independent)."""
         sigma_d = self.distance_fraction * abs(d_m) + self.distance_floor_m
         sigma_dtheta = self.turn_fraction * abs(dtheta_rad) + self.heading_per_m * abs(d_m) + self.heading_drift_radps * dt_s
-        return np.diag([sigma_d**2, sigma_dtheta**2])
+        return sigma_d**2, sigma_dtheta**2
+
+    def motion_covariance(self, d_m: float, dtheta_rad: float, dt_s: float) -> np.ndarray:
+        """M (2, 2): the covariance of u = [d, dtheta] for one step."""
+        return np.diag(self.motion_variances(d_m, dtheta_rad, dt_s))
 
     @property
     def R_landmark(self) -> np.ndarray:
@@ -196,6 +199,8 @@ class Ekf:
             detection_radius_m = float(np.median(landmarks.radii_m)) if landmarks is not None else 0.05
         self.detection_radius_m = positive_float("detection_radius_m", detection_radius_m)
         self.gate = chi2_quantile(noise.gate_probability, 2)
+        self._R_landmark = noise.R_landmark
+        self._R_stacked: dict[int, np.ndarray] = {}  # posts in one update -> their block-diagonal R
 
         self._filter = _ArcEKF(dim_x=3, dim_z=2)
         pose = pose_array("start_pose", start_pose)
@@ -230,13 +235,14 @@ class Ekf:
     # ----- predict -----------------------------------------------------------------------------
     def predict(self, d_m: float, dtheta_rad: float, dt_s: float = 0.0) -> None:
         """Predict over one arc of length ``d_m`` turning by ``dtheta_rad``, taking ``dt_s`` seconds."""
-        d = finite_float("d_m", d_m)
-        dtheta = finite_float("dtheta_rad", dtheta_rad)
-        dt = nonnegative_float("dt_s", dt_s)
+        self._predict(finite_float("d_m", d_m), finite_float("dtheta_rad", dtheta_rad), nonnegative_float("dt_s", dt_s))
+
+    def _predict(self, d: float, dtheta: float, dt: float) -> None:
+        # predict() once its arguments are checked (a run's steps are numbers the filter made itself)
         F, V = motion_jacobians(self._filter.x, d, dtheta)
-        # Q = V M V^T: the noise of u = [d, dtheta] carried into the state
+        # Q = V M V^T: the noise of u = [d, dtheta] carried into the state; M is diagonal, so V M = V * diag(M)
         self._filter.F = F
-        self._filter.Q = V @ self.noise.motion_covariance(d, dtheta, dt) @ V.T
+        self._filter.Q = (V * self.noise.motion_variances(d, dtheta, dt)) @ V.T
         self._filter.predict(u=(d, dtheta))
         self._filter.x[2] = wrap_angle(self._filter.x[2])
 
@@ -269,15 +275,24 @@ class Ekf:
         landmarks_W = np.asarray(landmarks_W, dtype=float).reshape(-1, 2)
         if z.shape != landmarks_W.shape:
             raise ConfigError(f"z and landmarks_W must have one row per post, got shapes {z.shape} and {landmarks_W.shape}")
-        R = np.diag(np.tile(np.diag(self.noise.R_landmark), len(z)))  # block-diagonal, R_landmark = diag(sigma_r^2, sigma_b^2) per post
-        args = (landmarks_W, lidar_offset_R)
+        self._update_stacked(z, *range_bearing_model(self._filter.x, landmarks_W, lidar_offset_R))
+
+    def _update_stacked(self, z: np.ndarray, h: np.ndarray, H: np.ndarray) -> None:
+        """filterpy's update with k posts stacked: z and h (k, 2), H (k, 2, 3), all at the current x.
+
+        filterpy evaluates ``HJacobian`` and ``Hx`` at its x before the update, where h and H were
+        taken, so they are handed over as made (association needed them for every post already).
+        """
+        k = len(z)
+        R = self._R_stacked.get(k)
+        if R is None:  # block-diagonal, R_landmark = diag(sigma_r^2, sigma_b^2) per post
+            R = self._R_stacked[k] = np.diag(np.tile(np.diag(self.noise.R_landmark), k))
+        H_stacked, h_stacked = H.reshape(-1, 3), h.reshape(-1)
         self._filter.update(
             z.reshape(-1),
-            HJacobian=lambda x, *a: landmark_jacobian(x, *a).reshape(-1, 3),
-            Hx=lambda x, *a: landmark_measurement(x, *a).reshape(-1),
+            HJacobian=lambda x: H_stacked,
+            Hx=lambda x: h_stacked,
             R=R,
-            args=args,
-            hx_args=args,
             residual=residual_range_bearing,
         )
         self._filter.x[2] = wrap_angle(self._filter.x[2])
@@ -292,10 +307,15 @@ class Ekf:
         if detections is None:
             detections = detect_landmarks(scan, self.detection_radius_m)
         offset = tuple(scan.lidar_offset_R)
-        matches = associate(self._filter.x, self._filter.P, detections, self.landmarks, self.noise.R_landmark, self.gate, offset)
+        matches: list[Match] = []
+        if len(detections):
+            # h and H of every post at the predicted pose: for the gate, then the matched ones for the update
+            x, posts_W = self._filter.x, self.landmarks.positions_W
+            h, H = range_bearing_model(x, posts_W, offset)
+            matches = associate(x, self._filter.P, detections, self.landmarks, self._R_landmark, self.gate, offset, predicted=(h, H))
         if matches:
-            z = detections.z[[match.detection for match in matches]]
-            self.update_landmarks(z, self.landmarks.positions_W[[match.landmark for match in matches]], offset)
+            rows = [match.landmark for match in matches]
+            self._update_stacked(detections.z[[match.detection for match in matches]], h[rows], H[rows])
         self.last_detections, self.last_matches = detections, matches
         return matches
 
@@ -344,14 +364,14 @@ class Ekf:
             if new_scan and self._last_t_s < scan.stamp_s < t - _SAME_MOMENT_S:
                 before_scan = (scan.stamp_s - self._last_t_s) / dt
             # an arc of constant curvature split at a fraction f: the first part is (f d, f dtheta)
-            self.predict(before_scan * d, before_scan * dtheta, before_scan * dt)
+            self._predict(before_scan * d, before_scan * dtheta, before_scan * dt)
         n_used = 0
         if new_scan:
             self._last_scan_stamp_s = scan.stamp_s
             n_used = len(self.update_scan(scan, detections))
         if before_scan < 1.0:
             after = 1.0 - before_scan
-            self.predict(after * d, after * dtheta, after * dt)
+            self._predict(after * d, after * dtheta, after * dt)
         if self.use_imu:
             self.update_yaw(obs.imu.yaw_rad)
         self._last_t_s = t

@@ -18,6 +18,7 @@ taking the closest pairs first, each landmark and each detection at most once.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -25,7 +26,7 @@ from .._validate import integer_at_least, nonnegative_float, points_array, posit
 from ..errors import ConfigError
 from ..frames import wrap_angle
 from ..readings import Scan
-from .models import landmark_jacobian, landmark_measurement
+from .models import range_bearing_model
 
 __all__ = ["LandmarkMap", "Detections", "detect_landmarks", "Match", "associate"]
 
@@ -70,10 +71,12 @@ class Detections:
     def __len__(self) -> int:
         return self.ranges_m.size
 
-    @property
+    @cached_property
     def z(self) -> np.ndarray:
-        """(k, 2) measurements [range, bearing]."""
-        return np.column_stack([self.ranges_m, self.bearings_rad])
+        """(k, 2) measurements [range, bearing], read-only (made once: a filter reads them at every update)."""
+        z = np.column_stack([self.ranges_m, self.bearings_rad])
+        z.setflags(write=False)
+        return z
 
     @property
     def centres_sensor(self) -> np.ndarray:
@@ -190,23 +193,36 @@ def associate(
     R: np.ndarray,
     gate: float,
     lidar_offset_R=(0.0, 0.0),
+    *,
+    predicted: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> list[Match]:
     """Nearest-neighbour pairs of detections and landmarks inside the Mahalanobis gate.
 
     For every pair: y = z_k - h_j(x) (bearing wrapped), S = H_j P H_j^T + R, d^2 = y^T S^-1 y.
     Pairs with d^2 < ``gate`` are taken closest first; each detection and landmark once.
+    ``predicted``: (h (m, 2), H (m, 2, 3)) of every landmark at ``pose``, when the caller has
+    them already (the filter's update uses the same ones).
     """
     gate = positive_float("gate", gate)
     if len(detections) == 0:
         return []
     # every landmark j at once: h_j (m, 2), H_j (m, 2, 3), S_j = H_j P H_j^T + R (m, 2, 2)
-    h = landmark_measurement(pose, landmarks.positions_W, lidar_offset_R)
-    H = landmark_jacobian(pose, landmarks.positions_W, lidar_offset_R)
-    S_inv = np.linalg.inv(H @ covariance @ H.transpose(0, 2, 1) + R)
-    y = detections.z[None, :, :] - h[:, None, :]  # (m, k, 2): every pair, the bearing wrapped as residual_range_bearing does
-    y[..., 1] = wrap_angle(y[..., 1])
-    distance2 = np.einsum("jki,jil,jkl->jk", y, S_inv, y)  # (m, k): y^T S_j^-1 y
-    candidates = [(float(distance2[j, k]), int(k), int(j)) for j, k in zip(*np.nonzero(distance2 < gate))]
+    if predicted is None:
+        predicted = range_bearing_model(pose, landmarks.positions_W, lidar_offset_R)
+    h, H = predicted
+    S = (H @ covariance @ H.transpose(0, 2, 1) + R).tolist()  # (m, 2, 2), symmetric
+    z = detections.z.tolist()
+    # pair by pair in Python floats (a scan has a handful of detections, a map a handful of posts):
+    # y = [r_k - r_j, wrap(b_k - b_j)] as residual_range_bearing forms it, and with
+    # S_j = [[a, b], [b, c]],  S_j^-1 = [[c, -b], [-b, a]] / (a c - b^2)
+    candidates = []
+    for j, ((r_j, b_j), ((a, b), (_, c))) in enumerate(zip(h.tolist(), S)):
+        det = a * c - b * b
+        for k, (r_k, b_k) in enumerate(z):
+            y_r, y_b = r_k - r_j, wrap_angle(b_k - b_j)
+            d2 = (c * y_r * y_r - 2.0 * b * y_r * y_b + a * y_b * y_b) / det  # y^T S_j^-1 y
+            if d2 < gate:
+                candidates.append((d2, k, j))
     matches, used_k, used_j = [], set(), set()
     for d2, k, j in sorted(candidates):
         if k not in used_k and j not in used_j:

@@ -40,6 +40,7 @@ __all__ = [
     "motion_jacobians",
     "landmark_measurement",
     "landmark_jacobian",
+    "range_bearing_model",
     "yaw_measurement",
     "yaw_jacobian",
     "residual_range_bearing",
@@ -77,18 +78,26 @@ def motion_jacobians(pose, d_m: float, dtheta_rad: float) -> tuple[np.ndarray, n
     return motion_jacobian_state(pose, d_m, dtheta_rad, 1.0), motion_jacobian_control(pose, d_m, dtheta_rad, 1.0)
 
 
-def _lidar_offset_terms(pose, landmark_W, lidar_offset_R):
-    x, y, theta = (float(v) for v in np.ravel(pose)[:3])
-    o_x, o_y = lidar_offset_R
+def range_bearing_model(pose, landmarks_W, lidar_offset_R=(0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
+    """(h (m, 2), H (m, 2, 3)): ``landmark_measurement`` and ``landmark_jacobian`` of m points (m, 2) at once.
+
+    Post by post in Python floats: a filter step asks for a handful of posts, where each
+    numpy call would cost more than the arithmetic it does.
+    """
+    x, y, theta = np.ravel(pose)[:3].tolist()
+    o_x, o_y = np.ravel(lidar_offset_R).tolist()
     c, s = math.cos(theta), math.sin(theta)
-    landmark_W = np.asarray(landmark_W, dtype=float)
-    # [dx, dy] = c - s_W,  s_W = [x, y] + R(theta) [o_x, o_y]   (one post (2,) or m posts (m, 2))
-    dx = landmark_W[..., 0] - x - (c * o_x - s * o_y)
-    dy = landmark_W[..., 1] - y - (s * o_x + c * o_y)
-    # d[dx, dy]/dtheta = -dR/dtheta [o_x, o_y] = [s o_x + c o_y, -(c o_x - s o_y)]
-    ddx_dtheta = s * o_x + c * o_y
-    ddy_dtheta = -(c * o_x - s * o_y)
-    return dx, dy, theta, ddx_dtheta, ddy_dtheta
+    # the sensor s_W = [x, y] + R(theta) [o_x, o_y], and d[dx, dy]/dtheta = -dR/dtheta [o_x, o_y]
+    sensor_x, sensor_y = x + (c * o_x - s * o_y), y + (s * o_x + c * o_y)
+    ddx, ddy = s * o_x + c * o_y, -(c * o_x - s * o_y)
+    h, H = [], []
+    for post_x, post_y in np.reshape(landmarks_W, (-1, 2)).tolist():
+        dx, dy = post_x - sensor_x, post_y - sensor_y  # [dx, dy] = c - s_W
+        q = dx * dx + dy * dy
+        r = math.sqrt(q)
+        h += (r, wrap_angle(math.atan2(dy, dx) - theta))
+        H += (-dx / r, -dy / r, (dx * ddx + dy * ddy) / r, dy / q, -dx / q, (dx * ddy - dy * ddx) / q - 1.0)
+    return np.array(h).reshape(-1, 2), np.array(H).reshape(-1, 2, 3)
 
 
 def landmark_measurement(pose, landmark_W, lidar_offset_R=(0.0, 0.0)) -> np.ndarray:
@@ -96,27 +105,19 @@ def landmark_measurement(pose, landmark_W, lidar_offset_R=(0.0, 0.0)) -> np.ndar
 
     ``landmark_W`` (2,) gives h (2,); m points (m, 2) give their h stacked, (m, 2).
     """
-    dx, dy, theta, _, _ = _lidar_offset_terms(pose, landmark_W, lidar_offset_R)
-    h = np.empty(np.shape(dx) + (2,))
-    h[..., 0] = np.hypot(dx, dy)
-    h[..., 1] = wrap_angle(np.arctan2(dy, dx) - theta)
-    return h
+    h, _ = range_bearing_model(pose, landmark_W, lidar_offset_R)
+    return h.reshape(np.shape(landmark_W))
 
 
 def landmark_jacobian(pose, landmark_W, lidar_offset_R=(0.0, 0.0)) -> np.ndarray:
     """H = dh/dx (2, 3) of ``landmark_measurement``; (m, 2, 3) for m points (m, 2).
 
-    With r = sqrt(q):
+    With [dx, dy] = c - s_W, q = dx^2 + dy^2 and r = sqrt(q):
         dr/dx = -dx/r,   dr/dy = -dy/r,   dr/dtheta = (dx ddx/dtheta + dy ddy/dtheta) / r
         db/dx =  dy/q,   db/dy = -dx/q,   db/dtheta = (dx ddy/dtheta - dy ddx/dtheta) / q - 1
     """
-    dx, dy, _, ddx, ddy = _lidar_offset_terms(pose, landmark_W, lidar_offset_R)
-    q = dx * dx + dy * dy
-    r = np.sqrt(q)
-    H = np.empty(np.shape(dx) + (2, 3))
-    H[..., 0, 0], H[..., 0, 1], H[..., 0, 2] = -dx / r, -dy / r, (dx * ddx + dy * ddy) / r
-    H[..., 1, 0], H[..., 1, 1], H[..., 1, 2] = dy / q, -dx / q, (dx * ddy - dy * ddx) / q - 1.0
-    return H
+    _, H = range_bearing_model(pose, landmark_W, lidar_offset_R)
+    return H.reshape(np.shape(landmark_W)[:-1] + (2, 3))
 
 
 def yaw_measurement(pose, yaw_offset_rad: float = 0.0) -> np.ndarray:
