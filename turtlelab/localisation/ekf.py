@@ -157,6 +157,22 @@ class EkfHistory:
         return np.sqrt(np.einsum("nii->ni", self.P))
 
 
+@dataclass(frozen=True)
+class _Step:
+    """One call of the estimator hook, as its inputs plan it (the same whatever the noise).
+
+    ``before`` and ``after``: the arcs (d [m], dtheta [rad], dt [s]) predicted before and after
+    the scan's update (``after`` only when its revolution ended inside the step); ``posts``:
+    (scan, its detections) when the scan is new; ``yaw_rad``: the IMU yaw when it is used.
+    """
+
+    t_s: float
+    before: tuple[float, float, float] | None
+    posts: tuple[Scan, Detections] | None
+    after: tuple[float, float, float] | None
+    yaw_rad: float | None
+
+
 _SAME_MOMENT_S = 1e-9  # stamps closer than this are one moment (a bag keeps whole nanoseconds)
 
 
@@ -213,7 +229,7 @@ class Ekf:
         self.last_matches: list[Match] = []
         # what the run() hook was given, step by step: (observation, command, posts found in a new scan or None)
         self.inputs: list[tuple] = []
-        self._arcs: list[tuple[float, float] | None] = []  # the odometry increment of each step (None: none)
+        self._steps: list[_Step] = []  # each step as planned from its inputs (a rerun applies them again)
         # what the estimator hook remembers between calls
         self._last_odometry_pose: np.ndarray | None = None
         self._last_command: tuple[float, float] = (0.0, 0.0)
@@ -348,39 +364,52 @@ class Ekf:
         """
         return self._step(obs, sent, detections)
 
-    def _step(self, obs, sent, detections: Detections | None, arc: tuple[float, float] | None = None) -> np.ndarray:
-        # ``arc``: the odometry increment of this step when already known (a rerun reuses it)
+    def _step(self, obs, sent, detections: Detections | None) -> np.ndarray:
         t = float(obs.t_s)
         scan = obs.scan
         new_scan = self.landmarks is not None and scan.stamp_s > self._last_scan_stamp_s
-        # the share of this step before the scan's revolution ended: 1 when it ended now (or before the step)
-        before_scan = 1.0
+        before = after = None  # the step's prediction, split where the scan's revolution ended
         if self._last_t_s is not None:
             dt = max(0.0, t - self._last_t_s)
-            if self.motion == "odometry" and arc is None:
-                arc = arc_from_poses(pose_array("pose_before", self._last_odometry_pose), pose_array("pose_after", obs.odometry.pose))
-            d, dtheta = arc if self.motion == "odometry" else (self._last_command[0] * dt, self._last_command[1] * dt)
+            if self.motion == "odometry":
+                d, dtheta = arc_from_poses(pose_array("pose_before", self._last_odometry_pose), pose_array("pose_after", obs.odometry.pose))
+            else:
+                d, dtheta = self._last_command[0] * dt, self._last_command[1] * dt
+            # the share of this step before the scan's revolution ended: 1 when it ended now (or before the step);
             # a scan stamped within a nanosecond of now is now (the LDS-01's on the simulator: k * 0.2 s against a sum of 0.1 s steps)
+            before_scan = 1.0
             if new_scan and self._last_t_s < scan.stamp_s < t - _SAME_MOMENT_S:
                 before_scan = (scan.stamp_s - self._last_t_s) / dt
             # an arc of constant curvature split at a fraction f: the first part is (f d, f dtheta)
-            self._predict(before_scan * d, before_scan * dtheta, before_scan * dt)
-        n_used = 0
+            before = (before_scan * d, before_scan * dtheta, before_scan * dt)
+            if before_scan < 1.0:
+                after_scan = 1.0 - before_scan
+                after = (after_scan * d, after_scan * dtheta, after_scan * dt)
+        posts = None
         if new_scan:
             self._last_scan_stamp_s = scan.stamp_s
-            n_used = len(self.update_scan(scan, detections))
-        if before_scan < 1.0:
-            after = 1.0 - before_scan
-            self._predict(after * d, after * dtheta, after * dt)
-        if self.use_imu:
-            self.update_yaw(obs.imu.yaw_rad)
+            if detections is None:
+                detections = detect_landmarks(scan, self.detection_radius_m)
+            posts = (scan, detections)
+        step = _Step(t, before, posts, after, obs.imu.yaw_rad if self.use_imu else None)
+        self._apply(step)
         self._last_t_s = t
         self._last_odometry_pose = np.array(obs.odometry.pose, dtype=float)
         self._last_command = (float(sent[0]), float(sent[1]))
-        self.history.append(t, self._filter.x, self._filter.P, n_used)
-        self.inputs.append((obs, sent, self.last_detections if new_scan else None))
-        self._arcs.append(arc)
+        self.inputs.append((obs, sent, detections if new_scan else None))
+        self._steps.append(step)
         return self.x
+
+    def _apply(self, step: _Step) -> None:
+        """One step as planned from its inputs: predict, update with the scan's posts, predict on, the IMU."""
+        if step.before is not None:
+            self._predict(*step.before)
+        n_used = len(self.update_scan(*step.posts)) if step.posts is not None else 0
+        if step.after is not None:
+            self._predict(*step.after)
+        if step.yaw_rad is not None:
+            self.update_yaw(step.yaw_rad)
+        self.history.append(step.t_s, self._filter.x, self._filter.P, n_used)
 
     def rerun(self, noise: EkfNoise | None = None) -> Ekf:
         """A new filter with ``noise`` (default: this one's) over the same inputs as this one.
@@ -398,6 +427,11 @@ class Ekf:
             use_imu=self.use_imu,
             detection_radius_m=self.detection_radius_m,
         )
-        for (obs, sent, detections), arc in zip(self.inputs, self._arcs, strict=True):
-            other._step(obs, sent, detections, arc)
+        # the steps were planned from the inputs alone (what to predict, which scan's posts to update with):
+        # only the filter's arithmetic depends on the noise
+        for step in self._steps:
+            other._apply(step)
+        other.inputs, other._steps = list(self.inputs), list(self._steps)
+        other._last_scan_stamp_s, other._last_t_s = self._last_scan_stamp_s, self._last_t_s
+        other._last_odometry_pose, other._last_command = self._last_odometry_pose, self._last_command
         return other
