@@ -1,7 +1,8 @@
 """Lab 04's claims hold for every seed a student might set, not only for the lab's own.
 
 Each seed runs exactly the lab's scenario (``look_around`` on the start mark, then
-``square_course``, and the tuning panel's one-lap runs) and checks the lab's thresholds.
+``square_course``, and the one-lap run that the tuning panel and section 7 filter again)
+and checks the lab's thresholds.
 """
 
 from __future__ import annotations
@@ -30,9 +31,20 @@ def _lab_run(seed: int):
     return _RUNS[seed]
 
 
+_LAPS: dict[int, tuple] = {}
+
+
+def _lap(seed: int):
+    """Section 6's lap: one lap on a fresh simulated robot, the filter riding along (the panel and section 7 rerun it)."""
+    if seed not in _LAPS:
+        _LAPS[seed] = square_course(turtlelab.connect("sim", world="square", seed=seed), ROOM, laps=1)
+    return _LAPS[seed]
+
+
 def _share_in_band(seed: int, noise: EkfNoise) -> float:
-    """Section 6: one lap on a fresh simulated robot, the NEES's share inside the band."""
-    trace, ekf = square_course(turtlelab.connect("sim", world="square", seed=seed), ROOM, noise, laps=1)
+    """Section 6: the lap filtered with ``noise``, as the panel does; the NEES's share inside the band."""
+    trace, lap_ekf = _lap(seed)
+    ekf = lap_ekf.rerun(noise)
     return share_inside(nees(trace.truth[:-1], ekf.history.x, ekf.history.P), BAND)
 
 
@@ -76,8 +88,9 @@ def test_odometry_drifts_more_over_the_second_lap_for_most_seeds():
 
 
 def _commands_lap(seed: int, noise: EkfNoise) -> tuple[float, float, float]:
-    """Section 7: one lap predicted from the commands; (NEES share in the band, share above it, RMS [m])."""
-    trace, ekf = square_course(turtlelab.connect("sim", world="square", seed=seed), ROOM, noise, laps=1, motion="command")
+    """Section 7: section 6's lap predicted from its commands; (NEES share in the band, share above it, RMS [m])."""
+    trace, lap_ekf = _lap(seed)
+    ekf = lap_ekf.rerun(noise, motion="command")
     values = nees(trace.truth[:-1], ekf.history.x, ekf.history.P)
     rms_m = float(np.sqrt(np.mean(np.sum((ekf.history.x[:, :2] - trace.truth[:-1, :2]) ** 2, axis=1))))
     return share_inside(values, BAND), float(np.mean(values > BAND[1])), rms_m

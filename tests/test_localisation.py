@@ -478,6 +478,23 @@ def test_rerun_with_other_noise_is_a_fresh_filter_on_the_same_run():
     assert not np.allclose(rerun.history.P, ekf.history.P)  # the noise mattered
 
 
+def test_rerun_from_the_commands_is_a_command_filter_on_the_same_run():
+    # the oracle: the lap simulated again with a filter that predicts from the commands
+    trace, ekf = run_square(seed=5, laps=1)
+    noise = EkfNoise.for_commands()
+    direct_trace, direct = run_square(seed=5, laps=1, motion="command", noise=noise)
+    np.testing.assert_array_equal(direct_trace.truth, trace.truth)  # the robot's run does not depend on its filter
+    rerun = ekf.rerun(noise, motion="command")
+    assert rerun.motion == "command"
+    np.testing.assert_array_equal(rerun.history.x, direct.history.x)
+    np.testing.assert_array_equal(rerun.history.P, direct.history.P)
+    # and back: the odometry filter of the same run, bit for bit
+    again = rerun.rerun(EkfNoise(), motion="odometry")
+    np.testing.assert_array_equal(again.history.x, ekf.history.x)
+    with pytest.raises(ConfigError, match="motion"):
+        ekf.rerun(motion="wheels")
+
+
 def test_ekf_tuning_figure_refreshes_in_place():
     from turtlelab.plotting import draw_ekf_tuning, new_figure
 

@@ -196,6 +196,8 @@ class TuningPanel:
             self.figure.clear()
             refresh = self.draw(self.result, self.figure)
             self._refresh = refresh if callable(refresh) else None
+            if self._refresh is not None:  # the artists a change moves: the background is drawn without them now, once
+                changed = self._refresh(self.result)
         self._render(changed)
         self._show()
 

@@ -331,7 +331,7 @@ class Ekf:
             matches = associate(x, self._filter.P, detections, self.landmarks, self._R_landmark, self.gate, offset, predicted=(h, H))
         if matches:
             rows = [match.landmark for match in matches]
-            self._update_stacked(detections.z[[match.detection for match in matches]], h[rows], H[rows])
+            self._update_stacked(detections.z.take([match.detection for match in matches], axis=0), h.take(rows, axis=0), H.take(rows, axis=0))
         self.last_detections, self.last_matches = detections, matches
         return matches
 
@@ -411,22 +411,28 @@ class Ekf:
             self.update_yaw(step.yaw_rad)
         self.history.append(step.t_s, self._filter.x, self._filter.P, n_used)
 
-    def rerun(self, noise: EkfNoise | None = None) -> Ekf:
+    def rerun(self, noise: EkfNoise | None = None, *, motion: str | None = None) -> Ekf:
         """A new filter with ``noise`` (default: this one's) over the same inputs as this one.
 
         What a tuning slider needs: when the robot steers by its odometry, its run does not
         depend on the filter, so another Q and R need only the filter run again, not the robot.
         Each scan's posts are reused as found, and each step's odometry increment as computed.
-        With the same noise the result is this filter's, bit for bit.
+        With the same noise the result is this filter's, bit for bit. ``motion`` (default: this
+        one's) filters the same run another way: from its commands, say, as a robot without
+        encoders would (the IMU stays as it was: a run that did not read it has no yaw to replay).
         """
         other = Ekf(
             self.start_pose,
             self.landmarks,
             self.noise if noise is None else noise,
-            motion=self.motion,
+            motion=self.motion if motion is None else motion,
             use_imu=self.use_imu,
             detection_radius_m=self.detection_radius_m,
         )
+        if other.motion != self.motion:  # other predictions: the steps planned anew from the inputs
+            for obs, sent, detections in self.inputs:
+                other._step(obs, sent, detections)
+            return other
         # the steps were planned from the inputs alone (what to predict, which scan's posts to update with):
         # only the filter's arithmetic depends on the noise
         for step in self._steps:
