@@ -17,6 +17,7 @@ taking the closest pairs first, each landmark and each detection at most once.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -156,8 +157,10 @@ def detect_landmarks(
         expected_beams = 2.0 * np.arcsin(min(1.0, radius_m / r.min())) / abs(scan.angle_increment_rad)
         if run.size < max(min_points, 0.5 * expected_beams):
             continue
-        points = np.column_stack([r * np.cos(a), r * np.sin(a)])
-        if np.linalg.norm(points[-1] - points[0]) > 2.0 * radius_m + width_tolerance_m:
+        # the chord between its end points, in the sensor frame
+        (r_first, r_last), (a_first, a_last) = r[[0, -1]].tolist(), a[[0, -1]].tolist()
+        chord_m = math.hypot(r_last * math.cos(a_last) - r_first * math.cos(a_first), r_last * math.sin(a_last) - r_first * math.sin(a_first))
+        if chord_m > 2.0 * radius_m + width_tolerance_m:
             continue
         # foreground: each neighbouring beam is missing, invalid, or farther than the cluster's edge
         in_front = True
