@@ -168,6 +168,29 @@ def test_panel_lays_sliders_two_to_a_row_and_carries_a_picture():
     assert png_size(bundle["image/png"]) == (500, 500)  # a picture for front ends without widgets
 
 
+def test_a_panels_png_is_its_picture_pixel_for_pixel():
+    import io
+
+    from PIL import Image
+
+    from turtlelab import ConfigError
+    from turtlelab.widgets import encode_png
+
+    rng = np.random.default_rng(0)
+    opaque = rng.integers(0, 256, (7, 5, 4), dtype=np.uint8)
+    opaque[..., 3] = 255
+    back = Image.open(io.BytesIO(encode_png(opaque)))  # the oracle: Pillow's decoder
+    assert back.mode == "RGB" and back.size == (5, 7)  # opaque: the alpha channel is left out
+    np.testing.assert_array_equal(np.asarray(back), opaque[..., :3])
+    seethrough = opaque.copy()
+    seethrough[3, 2, 3] = 40
+    back = Image.open(io.BytesIO(encode_png(seethrough)))
+    assert back.mode == "RGBA"
+    np.testing.assert_array_equal(np.asarray(back), seethrough)
+    with pytest.raises(ConfigError, match=r"rgba must be a \(height, width, 4\) uint8 array"):
+        encode_png(opaque[..., :3])
+
+
 def test_log_slider_spreads_decades_evenly_and_refuses_bad_ranges():
     from turtlelab import ConfigError
     from turtlelab.widgets import log_slider
