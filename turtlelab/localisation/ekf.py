@@ -208,7 +208,7 @@ class Ekf:
         if not isinstance(use_imu, bool):
             raise ConfigError(f"use_imu must be True or False, got {use_imu!r}")
         self.landmarks = landmarks
-        self.noise = noise
+        self._noise = noise
         self.motion = motion
         self.use_imu = use_imu
         if detection_radius_m is None:
@@ -236,6 +236,12 @@ class Ekf:
         self._last_t_s: float | None = None
         self._last_scan_stamp_s = -math.inf
         self._yaw_offset_rad: float | None = None
+
+    @property
+    def noise(self) -> EkfNoise:
+        """The filter's Q and R, fixed when it is made (its gate and stacked R come from them):
+        ``rerun(noise)`` filters the same inputs with others."""
+        return self._noise
 
     # ----- the state ---------------------------------------------------------------------------
     @property
