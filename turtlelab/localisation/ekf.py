@@ -39,10 +39,9 @@ from .consistency import chi2_quantile
 from .landmarks import Detections, LandmarkMap, Match, associate, detect_landmarks
 from .models import (
     arc_from_poses,
-    landmark_jacobian,
-    landmark_measurement,
     motion_jacobians,
     motion_model,
+    range_bearing_model,
     residual_angle,
     residual_range_bearing,
     yaw_jacobian,
@@ -99,11 +98,15 @@ class EkfNoise:
         heading and distance noise are larger than for gyro-aided odometry."""
         return cls(**{"distance_fraction": 0.05, "heading_per_m": 0.1, **changes})
 
-    def motion_covariance(self, d_m: float, dtheta_rad: float, dt_s: float) -> np.ndarray:
-        """M (2, 2): the covariance of u = [d, dtheta] for one step."""
+    def motion_variances(self, d_m: float, dtheta_rad: float, dt_s: float) -> tuple[float, float]:
+        """(sigma_d^2, sigma_dtheta^2): the diagonal of M for one step (u's two errors are independent)."""
         sigma_d = self.distance_fraction * abs(d_m) + self.distance_floor_m
         sigma_dtheta = self.turn_fraction * abs(dtheta_rad) + self.heading_per_m * abs(d_m) + self.heading_drift_radps * dt_s
-        return np.diag([sigma_d**2, sigma_dtheta**2])
+        return sigma_d**2, sigma_dtheta**2
+
+    def motion_covariance(self, d_m: float, dtheta_rad: float, dt_s: float) -> np.ndarray:
+        """M (2, 2): the covariance of u = [d, dtheta] for one step."""
+        return np.diag(self.motion_variances(d_m, dtheta_rad, dt_s))
 
     @property
     def R_landmark(self) -> np.ndarray:
@@ -154,6 +157,22 @@ class EkfHistory:
         return np.sqrt(np.einsum("nii->ni", self.P))
 
 
+@dataclass(frozen=True)
+class _Step:
+    """One call of the estimator hook, as its inputs plan it (the same whatever the noise).
+
+    ``before`` and ``after``: the arcs (d [m], dtheta [rad], dt [s]) predicted before and after
+    the scan's update (``after`` only when its revolution ended inside the step); ``posts``:
+    (scan, its detections) when the scan is new; ``yaw_rad``: the IMU yaw when it is used.
+    """
+
+    t_s: float
+    before: tuple[float, float, float] | None
+    posts: tuple[Scan, Detections] | None
+    after: tuple[float, float, float] | None
+    yaw_rad: float | None
+
+
 _SAME_MOMENT_S = 1e-9  # stamps closer than this are one moment (a bag keeps whole nanoseconds)
 
 
@@ -189,13 +208,15 @@ class Ekf:
         if not isinstance(use_imu, bool):
             raise ConfigError(f"use_imu must be True or False, got {use_imu!r}")
         self.landmarks = landmarks
-        self.noise = noise
+        self._noise = noise
         self.motion = motion
         self.use_imu = use_imu
         if detection_radius_m is None:
             detection_radius_m = float(np.median(landmarks.radii_m)) if landmarks is not None else 0.05
         self.detection_radius_m = positive_float("detection_radius_m", detection_radius_m)
         self.gate = chi2_quantile(noise.gate_probability, 2)
+        self._R_landmark = noise.R_landmark
+        self._R_stacked: dict[int, np.ndarray] = {}  # posts in one update -> their block-diagonal R
 
         self._filter = _ArcEKF(dim_x=3, dim_z=2)
         pose = pose_array("start_pose", start_pose)
@@ -208,13 +229,19 @@ class Ekf:
         self.last_matches: list[Match] = []
         # what the run() hook was given, step by step: (observation, command, posts found in a new scan or None)
         self.inputs: list[tuple] = []
-        self._arcs: list[tuple[float, float] | None] = []  # the odometry increment of each step (None: none)
+        self._steps: list[_Step] = []  # each step as planned from its inputs (a rerun applies them again)
         # what the estimator hook remembers between calls
         self._last_odometry_pose: np.ndarray | None = None
         self._last_command: tuple[float, float] = (0.0, 0.0)
         self._last_t_s: float | None = None
         self._last_scan_stamp_s = -math.inf
         self._yaw_offset_rad: float | None = None
+
+    @property
+    def noise(self) -> EkfNoise:
+        """The filter's Q and R, fixed when it is made (its gate and stacked R come from them):
+        ``rerun(noise)`` filters the same inputs with others."""
+        return self._noise
 
     # ----- the state ---------------------------------------------------------------------------
     @property
@@ -230,13 +257,14 @@ class Ekf:
     # ----- predict -----------------------------------------------------------------------------
     def predict(self, d_m: float, dtheta_rad: float, dt_s: float = 0.0) -> None:
         """Predict over one arc of length ``d_m`` turning by ``dtheta_rad``, taking ``dt_s`` seconds."""
-        d = finite_float("d_m", d_m)
-        dtheta = finite_float("dtheta_rad", dtheta_rad)
-        dt = nonnegative_float("dt_s", dt_s)
+        self._predict(finite_float("d_m", d_m), finite_float("dtheta_rad", dtheta_rad), nonnegative_float("dt_s", dt_s))
+
+    def _predict(self, d: float, dtheta: float, dt: float) -> None:
+        # predict() once its arguments are checked (a run's steps are numbers the filter made itself)
         F, V = motion_jacobians(self._filter.x, d, dtheta)
-        # Q = V M V^T: the noise of u = [d, dtheta] carried into the state
+        # Q = V M V^T: the noise of u = [d, dtheta] carried into the state; M is diagonal, so V M = V * diag(M)
         self._filter.F = F
-        self._filter.Q = V @ self.noise.motion_covariance(d, dtheta, dt) @ V.T
+        self._filter.Q = (V * self.noise.motion_variances(d, dtheta, dt)) @ V.T
         self._filter.predict(u=(d, dtheta))
         self._filter.x[2] = wrap_angle(self._filter.x[2])
 
@@ -269,15 +297,24 @@ class Ekf:
         landmarks_W = np.asarray(landmarks_W, dtype=float).reshape(-1, 2)
         if z.shape != landmarks_W.shape:
             raise ConfigError(f"z and landmarks_W must have one row per post, got shapes {z.shape} and {landmarks_W.shape}")
-        R = np.diag(np.tile(np.diag(self.noise.R_landmark), len(z)))  # block-diagonal, R_landmark = diag(sigma_r^2, sigma_b^2) per post
-        args = (landmarks_W, lidar_offset_R)
+        self._update_stacked(z, *range_bearing_model(self._filter.x, landmarks_W, lidar_offset_R))
+
+    def _update_stacked(self, z: np.ndarray, h: np.ndarray, H: np.ndarray) -> None:
+        """filterpy's update with k posts stacked: z and h (k, 2), H (k, 2, 3), all at the current x.
+
+        filterpy evaluates ``HJacobian`` and ``Hx`` at its x before the update, where h and H were
+        taken, so they are handed over as made (association needed them for every post already).
+        """
+        k = len(z)
+        R = self._R_stacked.get(k)
+        if R is None:  # block-diagonal, R_landmark = diag(sigma_r^2, sigma_b^2) per post
+            R = self._R_stacked[k] = np.diag(np.tile(np.diag(self.noise.R_landmark), k))
+        H_stacked, h_stacked = H.reshape(-1, 3), h.reshape(-1)
         self._filter.update(
             z.reshape(-1),
-            HJacobian=lambda x, *a: landmark_jacobian(x, *a).reshape(-1, 3),
-            Hx=lambda x, *a: landmark_measurement(x, *a).reshape(-1),
+            HJacobian=lambda x: H_stacked,
+            Hx=lambda x: h_stacked,
             R=R,
-            args=args,
-            hx_args=args,
             residual=residual_range_bearing,
         )
         self._filter.x[2] = wrap_angle(self._filter.x[2])
@@ -292,10 +329,15 @@ class Ekf:
         if detections is None:
             detections = detect_landmarks(scan, self.detection_radius_m)
         offset = tuple(scan.lidar_offset_R)
-        matches = associate(self._filter.x, self._filter.P, detections, self.landmarks, self.noise.R_landmark, self.gate, offset)
+        matches: list[Match] = []
+        if len(detections):
+            # h and H of every post at the predicted pose: for the gate, then the matched ones for the update
+            x, posts_W = self._filter.x, self.landmarks.positions_W
+            h, H = range_bearing_model(x, posts_W, offset)
+            matches = associate(x, self._filter.P, detections, self.landmarks, self._R_landmark, self.gate, offset, predicted=(h, H))
         if matches:
-            z = detections.z[[match.detection for match in matches]]
-            self.update_landmarks(z, self.landmarks.positions_W[[match.landmark for match in matches]], offset)
+            rows = [match.landmark for match in matches]
+            self._update_stacked(detections.z.take([match.detection for match in matches], axis=0), h.take(rows, axis=0), H.take(rows, axis=0))
         self.last_detections, self.last_matches = detections, matches
         return matches
 
@@ -328,56 +370,80 @@ class Ekf:
         """
         return self._step(obs, sent, detections)
 
-    def _step(self, obs, sent, detections: Detections | None, arc: tuple[float, float] | None = None) -> np.ndarray:
-        # ``arc``: the odometry increment of this step when already known (a rerun reuses it)
+    def _step(self, obs, sent, detections: Detections | None) -> np.ndarray:
         t = float(obs.t_s)
         scan = obs.scan
         new_scan = self.landmarks is not None and scan.stamp_s > self._last_scan_stamp_s
-        # the share of this step before the scan's revolution ended: 1 when it ended now (or before the step)
-        before_scan = 1.0
+        before = after = None  # the step's prediction, split where the scan's revolution ended
         if self._last_t_s is not None:
             dt = max(0.0, t - self._last_t_s)
-            if self.motion == "odometry" and arc is None:
-                arc = arc_from_poses(pose_array("pose_before", self._last_odometry_pose), pose_array("pose_after", obs.odometry.pose))
-            d, dtheta = arc if self.motion == "odometry" else (self._last_command[0] * dt, self._last_command[1] * dt)
+            if self.motion == "odometry":
+                d, dtheta = arc_from_poses(pose_array("pose_before", self._last_odometry_pose), pose_array("pose_after", obs.odometry.pose))
+            else:
+                d, dtheta = self._last_command[0] * dt, self._last_command[1] * dt
+            # the share of this step before the scan's revolution ended: 1 when it ended now (or before the step);
             # a scan stamped within a nanosecond of now is now (the LDS-01's on the simulator: k * 0.2 s against a sum of 0.1 s steps)
+            before_scan = 1.0
             if new_scan and self._last_t_s < scan.stamp_s < t - _SAME_MOMENT_S:
                 before_scan = (scan.stamp_s - self._last_t_s) / dt
             # an arc of constant curvature split at a fraction f: the first part is (f d, f dtheta)
-            self.predict(before_scan * d, before_scan * dtheta, before_scan * dt)
-        n_used = 0
+            before = (before_scan * d, before_scan * dtheta, before_scan * dt)
+            if before_scan < 1.0:
+                after_scan = 1.0 - before_scan
+                after = (after_scan * d, after_scan * dtheta, after_scan * dt)
+        posts = None
         if new_scan:
             self._last_scan_stamp_s = scan.stamp_s
-            n_used = len(self.update_scan(scan, detections))
-        if before_scan < 1.0:
-            after = 1.0 - before_scan
-            self.predict(after * d, after * dtheta, after * dt)
-        if self.use_imu:
-            self.update_yaw(obs.imu.yaw_rad)
+            if detections is None:
+                detections = detect_landmarks(scan, self.detection_radius_m)
+            posts = (scan, detections)
+        step = _Step(t, before, posts, after, obs.imu.yaw_rad if self.use_imu else None)
+        self._apply(step)
         self._last_t_s = t
         self._last_odometry_pose = np.array(obs.odometry.pose, dtype=float)
         self._last_command = (float(sent[0]), float(sent[1]))
-        self.history.append(t, self._filter.x, self._filter.P, n_used)
-        self.inputs.append((obs, sent, self.last_detections if new_scan else None))
-        self._arcs.append(arc)
+        self.inputs.append((obs, sent, detections if new_scan else None))
+        self._steps.append(step)
         return self.x
 
-    def rerun(self, noise: EkfNoise | None = None) -> Ekf:
+    def _apply(self, step: _Step) -> None:
+        """One step as planned from its inputs: predict, update with the scan's posts, predict on, the IMU."""
+        if step.before is not None:
+            self._predict(*step.before)
+        n_used = len(self.update_scan(*step.posts)) if step.posts is not None else 0
+        if step.after is not None:
+            self._predict(*step.after)
+        if step.yaw_rad is not None:
+            self.update_yaw(step.yaw_rad)
+        self.history.append(step.t_s, self._filter.x, self._filter.P, n_used)
+
+    def rerun(self, noise: EkfNoise | None = None, *, motion: str | None = None) -> Ekf:
         """A new filter with ``noise`` (default: this one's) over the same inputs as this one.
 
         What a tuning slider needs: when the robot steers by its odometry, its run does not
         depend on the filter, so another Q and R need only the filter run again, not the robot.
         Each scan's posts are reused as found, and each step's odometry increment as computed.
-        With the same noise the result is this filter's, bit for bit.
+        With the same noise the result is this filter's, bit for bit. ``motion`` (default: this
+        one's) filters the same run another way: from its commands, say, as a robot without
+        encoders would (the IMU stays as it was: a run that did not read it has no yaw to replay).
         """
         other = Ekf(
             self.start_pose,
             self.landmarks,
             self.noise if noise is None else noise,
-            motion=self.motion,
+            motion=self.motion if motion is None else motion,
             use_imu=self.use_imu,
             detection_radius_m=self.detection_radius_m,
         )
-        for (obs, sent, detections), arc in zip(self.inputs, self._arcs, strict=True):
-            other._step(obs, sent, detections, arc)
+        if other.motion != self.motion:  # other predictions: the steps planned anew from the inputs
+            for obs, sent, detections in self.inputs:
+                other._step(obs, sent, detections)
+            return other
+        # the steps were planned from the inputs alone (what to predict, which scan's posts to update with):
+        # only the filter's arithmetic depends on the noise
+        for step in self._steps:
+            other._apply(step)
+        other.inputs, other._steps = list(self.inputs), list(self._steps)
+        other._last_scan_stamp_s, other._last_t_s = self._last_scan_stamp_s, self._last_t_s
+        other._last_odometry_pose, other._last_command = self._last_odometry_pose, self._last_command
         return other
