@@ -217,8 +217,13 @@ class OccupancyGrid:
         is_last = np.r_[beam[1:] != beam[:-1], True]
         inside = self.inside(ix, iy)
         flat = iy * nx + ix
-        hit_cells = np.unique(flat[is_last & inside])
-        free_cells = np.setdiff1d(flat[~is_last & inside], hit_cells, assume_unique=False)
+        # each cell once: the cells holding a return, and those only passed through
+        is_hit = np.zeros(ny * nx, bool)
+        is_hit[flat[is_last & inside]] = True
+        is_free = np.zeros(ny * nx, bool)
+        is_free[flat[~is_last & inside]] = True
+        hit_cells = np.flatnonzero(is_hit)
+        free_cells = np.flatnonzero(is_free & ~is_hit)
         s = self.sensor
         cells = self.log_odds.flat  # flat indexing writes through to the map
         # l <- clip(l + l_free, l_min, l_max),   l <- clip(l + l_occ, l_min, l_max)

@@ -152,14 +152,16 @@ def _linearise(points_R, sigma_m, pose_WR, target: LineTarget, max_distance_m: f
     p_W = robot_to_world(points_R, pose_WR)
     distance, index = target.tree.query(p_W, distance_upper_bound=max_distance_m)
     matched = np.isfinite(distance)
-    p, p_W = points_R[matched], p_W[matched]
-    q, n = target.points_W[index[matched]], target.normals_W[index[matched]]
+    px, py = points_R[matched].T
+    d = p_W[matched] - target.points_W[index[matched]]
+    nx, ny = target.normals_W[index[matched]].T
     # r_i = n_i . (R p_i + t - q_i)
-    r = np.einsum("ij,ij->i", n, p_W - q)
+    r = nx * d[:, 0] + ny * d[:, 1]
     c, s = np.cos(pose_WR[2]), np.sin(pose_WR[2])
-    dR_p = np.column_stack([-s * p[:, 0] - c * p[:, 1], c * p[:, 0] - s * p[:, 1]])
-    # J_i = [n_x, n_y, n_i . (dR/dtheta p_i)]
-    J = np.column_stack([n, np.einsum("ij,ij->i", n, dR_p)])
+    # J_i = [n_x, n_y, n_i . (dR/dtheta p_i)],   dR/dtheta p = [-s p_x - c p_y, c p_x - s p_y]
+    J = np.empty((r.size, 3))
+    J[:, 0], J[:, 1] = nx, ny
+    J[:, 2] = nx * (-s * px - c * py) + ny * (c * px - s * py)
     # w_i = 1 / sigma_i^2, times Huber's weight min(1, k / |z_i|) of the normalised residual z_i = r_i / sigma_i
     sigma = sigma_m[matched]
     w = 1.0 / sigma**2
