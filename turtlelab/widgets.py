@@ -15,7 +15,9 @@ build the figure again. If ``refresh`` also returns the artists it changed, the 
 only those over a cached picture of everything else (blitting): most of a full redraw is
 laying out ticks and text, which a slider change then skips.
 It works headless too: ``panel.sliders["k_x"].value = 1.5`` re-runs at once and ``panel.result``
-holds the new result, which is how the tests drive it.
+holds the new result, which is how the tests drive it. A check that moves the sliders through
+many settings does it inside ``with panel.without_drawing():``: each change still re-runs, and
+the figure is drawn once, when the block ends, for the values the sliders then hold.
 
 ``cache_size=N`` keeps the results of the last N distinct slider settings: when ``simulate``
 depends on the sliders alone (a seeded run), going back to a setting is only a redraw.
@@ -24,6 +26,7 @@ depends on the sliders alone (a seeded run), going back to a setting is only a r
 from __future__ import annotations
 
 import base64
+import contextlib
 import io
 import math
 from collections import OrderedDict
@@ -139,6 +142,8 @@ class TuningPanel:
         self._background = None  # the figure without its changing artists, for blitting
         self._changing: list = []
         self._holding = False  # set() moves several sliders, then updates once
+        self._drawing = True  # False inside without_drawing()
+        self._stale = False  # a result not drawn yet
         self.update()
 
     def set(self, **values) -> None:
@@ -159,10 +164,30 @@ class TuningPanel:
         """The sliders' current values by name."""
         return {name: widget.value for name, widget in self.sliders.items()}
 
+    @contextlib.contextmanager
+    def without_drawing(self):
+        """Move the sliders inside this block without drawing each setting: every change still
+        re-runs (``panel.result`` follows the sliders), and leaving the block draws the figure
+        once, for the values the sliders then hold."""
+        drawing, self._drawing = self._drawing, False
+        try:
+            yield self
+        finally:
+            self._drawing = drawing
+            if drawing and self._stale:
+                self._draw()
+
     def update(self) -> None:
         """Re-run the simulation with the current values (or take its cached result) and redraw."""
         self.result = self._result_of(self.values())
         self.runs += 1
+        if self._drawing:
+            self._draw()
+        else:
+            self._stale = True
+
+    def _draw(self) -> None:
+        self._stale = False
         changed = None
         if self._refresh is not None:
             changed = self._refresh(self.result)
