@@ -35,7 +35,8 @@ class LabFigure(Figure):
     def png(self) -> bytes:
         """The figure as PNG bytes, at its size and dpi."""
         buffer = io.BytesIO()
-        self.savefig(buffer, format="png")
+        # zlib's fastest level, as the slider panels use: a tenth of the time of a figure for a quarter more bytes
+        self.savefig(buffer, format="png", pil_kwargs={"compress_level": 1})
         return buffer.getvalue()
 
     def _repr_png_(self) -> bytes:
