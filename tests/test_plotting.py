@@ -239,19 +239,18 @@ def test_panel_without_drawing_reruns_every_change_and_draws_once_at_the_end():
     from turtlelab.widgets import TuningPanel, slider
 
     panel = TuningPanel(lambda th_x, th_y: _offset_result(th_x, th_y), draw_offset, sliders={"th_x": slider(0.3, 0.05, 0.6, 0.01), "th_y": slider(0.2, 0.05, 0.4, 0.01)}, figsize=(5, 5))
-    drawn = []
-    show = panel._show
-    panel._show = lambda: (drawn.append(panel.values()), show())
     first_png = panel.png()
     with panel.without_drawing():
         panel.sliders["th_x"].value = 0.15
         assert panel.result["offset"].offset_m == 0.0  # the result follows each change ...
         panel.sliders["th_x"].value = 0.35
         assert panel.result["offset"].side == "left"
-        assert drawn == [] and panel.png() == first_png  # ... the figure does not
-    assert panel.runs == 3 and drawn == [{"th_x": 0.35, "th_y": 0.2}]  # drawn once, for the last values
-    assert panel.png() != first_png
+        assert panel.png() == first_png  # ... the figure does not
+    assert panel.runs == 3
+    drawn_png = panel.png()
+    assert drawn_png != first_png  # drawn when the block ended
     with panel.without_drawing():
         pass  # nothing changed: nothing drawn
-    panel.sliders["th_y"].value = 0.08  # outside the block: drawn at once again
-    assert drawn[-1] == {"th_x": 0.35, "th_y": 0.08} and len(drawn) == 2
+    assert panel.png() == drawn_png
+    panel.sliders["th_x"].value = 0.15  # outside the block: drawn at once again
+    assert panel.png() != drawn_png

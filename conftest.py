@@ -1,4 +1,4 @@
-"""The order in which pytest-xdist hands the labs to its workers.
+"""The order in which pytest-xdist hands the test files and the labs to its workers.
 
 nbval runs a notebook's cells in order in one kernel, so ``--dist=loadfile`` keeps each lab on
 one worker, and a worker that finishes its file takes the next one in the queue. xdist's own
@@ -7,7 +7,8 @@ the longest: lab 07 (13 cells, the longest but one) came last and ran alone at t
 the other worker stood idle. Here the labs keep the places xdist would give notebooks among
 the test files, but fill them longest first (the greedy rule that balances two workers best),
 and the test files keep xdist's order. ``--no-loadscope-reorder`` in pyproject's addopts makes
-xdist take this order as it is.
+xdist take this order as it is; this file sits at the top of the checkout so that every run,
+of the labs, of the tests or of both, gets it.
 """
 
 from __future__ import annotations
