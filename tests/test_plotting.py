@@ -174,7 +174,7 @@ def test_a_panels_png_is_its_picture_pixel_for_pixel():
     from PIL import Image
 
     from turtlelab import ConfigError
-    from turtlelab.widgets import encode_png
+    from turtlelab.plotting.png import encode_png
 
     rng = np.random.default_rng(0)
     opaque = rng.integers(0, 256, (7, 5, 4), dtype=np.uint8)

@@ -17,10 +17,11 @@ closed: a figure is freed with the last reference to it.
 
 from __future__ import annotations
 
-import io
-
+import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from .png import encode_png
 
 __all__ = ["LabFigure", "new_figure"]
 
@@ -34,10 +35,8 @@ class LabFigure(Figure):
 
     def png(self) -> bytes:
         """The figure as PNG bytes, at its size and dpi."""
-        buffer = io.BytesIO()
-        # zlib's fastest level, as the slider panels use: a tenth of the time of a figure for a quarter more bytes
-        self.savefig(buffer, format="png", pil_kwargs={"compress_level": 1})
-        return buffer.getvalue()
+        self.canvas.draw()
+        return encode_png(np.asarray(self.canvas.buffer_rgba()))
 
     def _repr_png_(self) -> bytes:
         return self.png()
