@@ -133,3 +133,34 @@ def test_both_parkers_park_with_the_lds02(method):
     trace, outcome, _ = run_parking(method, seed=1, lidar="lds02")
     assert outcome.success, outcome
     assert not [e for e in trace.events if e.kind == "collision"]
+
+
+# ----- the noise model is the robot's LiDAR's --------------------------------------------------------
+@pytest.mark.parametrize("lidar", ["lds01", "lds02"])
+def test_the_parkers_the_docker_and_slam_take_the_robots_lidar(lidar):
+    from turtlelab import run
+    from turtlelab.docking import Docker, dock_step
+    from turtlelab.parking import BayParker
+    from turtlelab.spec import LIDARS
+
+    world = load_world("parking")
+    bay = world.bays["P"]
+    spec = LIDARS[lidar]
+    parker, docker = BayParker(bay.pose, bay.size_m), Docker(dock_step, bay.pose, bay.size_m)
+    slam = ScanMatchingSlam(OccupancyGrid.covering(world.bounds))
+    for controller, estimator in ((parker, None), (docker, None), (lambda obs: (0.0, 0.0), slam)):
+        run(SimRobot(world, seed=0, lidar=lidar), controller, max_time_s=0.5, estimator=estimator)
+    assert parker.lidar is spec and parker.fixes.lidar is spec  # the fixes' gate: 3 sigma of this LiDAR at the range
+    assert docker.lidar is spec and slam.lidar is spec
+    assert slam.steps  # SLAM matched scans of this robot
+
+
+def test_a_lidar_given_wins_over_the_robots():
+    from turtlelab import run
+    from turtlelab.parking import BayParker
+    from turtlelab.spec import LDS01
+
+    world = load_world("parking")
+    parker = BayParker(world.bays["P"].pose, world.bays["P"].size_m, lidar=LDS01)
+    run(SimRobot(world, seed=0, lidar="lds02"), parker, max_time_s=0.3)
+    assert parker.lidar is LDS01 and parker.fixes.lidar is LDS01

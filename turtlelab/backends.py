@@ -44,7 +44,7 @@ def connect(backend: str | None = None, **options) -> Robot:
     """A robot on ``backend`` ("sim" or "ros"), configured by keyword ``options``.
 
     sim options: world, start, seed, noise, limits, lidar (see ``turtlelab.sim.SimRobot``;
-    lidar also from TURTLELAB_LIDAR).
+    lidar also from TURTLELAB_LIDAR, on the ros backend too: there it names the robot's LiDAR).
     An unknown backend or option is a ConfigError that lists what is allowed.
     """
     if backend is None:
@@ -60,7 +60,7 @@ def connect(backend: str | None = None, **options) -> Robot:
     for key in options:
         if allowed and key not in allowed:
             raise unknown_name_error(f"option for the {backend!r} backend", key, allowed)
-    if backend == "sim" and "lidar" not in options and os.environ.get(LIDAR_ENV, "").strip():
+    if "lidar" not in options and os.environ.get(LIDAR_ENV, "").strip():
         from .spec import lidar_named
 
         try:

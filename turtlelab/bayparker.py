@@ -253,6 +253,9 @@ class BayParker:
         scan decides: the first fits search +-``search_window_m`` of it, a last search in front
         of the bay +-``wide_window_m``)
     bay_size_m: (depth, width) of the bay's clear area [m]
+    lidar: the LiDAR whose noise model gates the bay fits and whose revolutions it waits for;
+        None (the default): the robot's (``obs.lidar`` at the first step), the LDS-01 if the
+        robot does not say which it carries
     tuning: the numbers it runs on (``BayParkerTuning``)
 
     ``phases`` records (t_s, name) of each phase entered (``Phase``); ``fixes`` the bay fits
@@ -265,14 +268,15 @@ class BayParker:
         bay_size_m,
         *,
         spec: RobotSpec = BURGER,
-        lidar: LidarSpec = LDS01,
+        lidar: LidarSpec | None = None,
         limits: Limits = LAB_LIMITS,
         tuning: BayParkerTuning = BayParkerTuning(),
     ):
         self.bay_guess = pose_array("bay_guess_W", bay_guess_W)
         self.bay_size_m = check_size(bay_size_m)
         self.spec = instance_of("spec", spec, RobotSpec, "turtlelab.RobotSpec")
-        self.lidar = instance_of("lidar", lidar, LidarSpec, "turtlelab.LidarSpec")
+        self._lidar_from_robot = lidar is None
+        self.lidar = LDS01 if lidar is None else instance_of("lidar", lidar, LidarSpec, "turtlelab.LidarSpec")
         self.limits = instance_of("limits", limits, Limits, "turtlelab.Limits")
         self.tuning = instance_of("tuning", tuning, BayParkerTuning, "turtlelab.parking.BayParkerTuning")
         tu = self.tuning
@@ -493,6 +497,9 @@ class BayParker:
         return None
 
     def __call__(self, obs):
+        if self._lidar_from_robot:  # the first step: the robot says which LiDAR it carries
+            self._lidar_from_robot = False
+            self.lidar = self.fixes.lidar = getattr(obs, "lidar", None) or self.lidar
         self.odometry_history.append(obs.t_s, obs.pose)
         fresh = self._perceive(obs, wide=self._phase is Phase.SEARCH)
         while self._phase in self._handlers:

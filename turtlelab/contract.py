@@ -62,7 +62,7 @@ import numpy as np
 from ._validate import finite_float, instance_of, positive_float
 from .errors import ConfigError, TurtlelabError
 from .readings import Imu, Odometry, Scan
-from .spec import LAB_LIMITS, Limits
+from .spec import LAB_LIMITS, LidarSpec, Limits
 
 __all__ = ["Robot", "Event", "RobotClosedError", "ContractError", "check_robot", "check_seed_determinism"]
 
@@ -87,7 +87,13 @@ class Event:
 
 
 class Robot(abc.ABC):
-    """Base of every backend: validation, limits and stop-on-exit, around the hooks below."""
+    """Base of every backend: validation, limits and stop-on-exit, around the hooks below.
+
+    ``lidar``: the robot's LiDAR (a ``LidarSpec``), whose noise model the scan consumers take
+    (``BayParker``, ``Docker``, ``ScanMatchingSlam``); None when the backend does not know it.
+    """
+
+    lidar: LidarSpec | None = None
 
     def __init__(self, limits: Limits = LAB_LIMITS):
         self._limits = instance_of("limits", limits, Limits, "turtlelab.Limits")

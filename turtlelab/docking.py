@@ -23,7 +23,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ._validate import pose_array, positive_float
+from ._validate import instance_of, pose_array, positive_float
 from .bay import check_size, locate_bay
 from .frames import relative_pose, wrap_angle
 from .spec import LDS01, LidarSpec
@@ -57,6 +57,8 @@ class Docker:
 
     bay_guess_W: (3,) the bay's parked pose as the map gives it, in the odometry frame
     bay_size_m: (depth, width) of the bay's clear area [m]
+    lidar: the LiDAR whose noise model gates the bay fits; None (the default): the robot's
+        (``obs.lidar`` at the first step), the LDS-01 if the robot does not say which it carries
     still_s: a step that commands (0, 0) for this long without returning None ends the run
         (``stalled`` is then True): a docking step must say when it is done
 
@@ -65,13 +67,14 @@ class Docker:
     inputs the step was given.
     """
 
-    def __init__(self, step: DockStep, bay_guess_W, bay_size_m, *, lidar: LidarSpec = LDS01, still_s: float = 2.0):
+    def __init__(self, step: DockStep, bay_guess_W, bay_size_m, *, lidar: LidarSpec | None = None, still_s: float = 2.0):
         if not callable(step):
             raise TypeError(f"step must be a function pose_BR -> (v, w) or None, got {step!r}")
         self.step = step
         self.bay_W = pose_array("bay_guess_W", bay_guess_W)
         self.bay_size_m = check_size(bay_size_m)
-        self.lidar = lidar
+        self._lidar_from_robot = lidar is None
+        self.lidar = LDS01 if lidar is None else instance_of("lidar", lidar, LidarSpec, "turtlelab.LidarSpec")
         self.still_s = positive_float("still_s", still_s)
         self.fixes = 0
         self.stalled = False
@@ -104,6 +107,9 @@ class Docker:
             self.fixes += 1
 
     def __call__(self, obs):
+        if self._lidar_from_robot:  # the first step: the robot says which LiDAR it carries
+            self._lidar_from_robot = False
+            self.lidar = getattr(obs, "lidar", None) or self.lidar
         self._perceive(obs)
         pose_BR = relative_pose(self.bay_W, obs.pose)
         self.poses_BR.append(pose_BR)

@@ -153,6 +153,11 @@ class Observation:
         return self._robot.true_pose()
 
     @property
+    def lidar(self):
+        """The robot's LiDAR (a ``LidarSpec``), or None when the robot does not say which it is."""
+        return self._robot.lidar
+
+    @property
     def scan(self) -> Scan:
         if self._scan is None:
             self._scan = self._robot.scan()

@@ -29,6 +29,7 @@ def run_notebook_on_ros(
     with VirtualTurtleBot(world=world, profile=profile, port=0, seed=1, real_time_factor=real_time_factor, lidar=lidar) as bot:
         env = dict(os.environ, TURTLELAB_BACKEND="ros", TURTLELAB_ROS_HOST="127.0.0.1", TURTLELAB_ROS_PORT=str(bot.port))
         env["TURTLELAB_ROS_GROUND_TRUTH"] = "1" if ground_truth else "0"
+        env["TURTLELAB_LIDAR"] = lidar  # the robot's LiDAR, as a student names it: the scan consumers take its noise model
         env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
         most_clients, done = [0], threading.Event()
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -107,6 +108,32 @@ def test_simulator_options_warn_once_and_say_the_real_room_is_used(monkeypatch):
     text = str(caught[0].message)
     assert "real room" in text and "world='square'" in text and "seed=1" in text and "[0.75, 0.75, 0.0]" in text
     np.testing.assert_allclose(made["start"], [0.75, 0.75, 0.0])
+
+
+def test_lidar_names_the_robots_lidar_from_the_option_else_the_environment(monkeypatch):
+    from turtlelab.spec import LDS01, LDS02
+
+    made = {}
+
+    class Recorder:
+        def __init__(self, link, **options):
+            made.update(options)
+
+    monkeypatch.setattr(connect_module, "RosRobot", Recorder)
+    monkeypatch.delenv("TURTLELAB_LIDAR", raising=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the LiDAR a robot carries is no simulator option: no warning
+        turtlelab.connect("ros", lidar="lds02")
+        assert made["lidar"] is LDS02
+        turtlelab.connect("ros")
+        assert made["lidar"] is None  # not said: the scan consumers fall back to the LDS-01
+        monkeypatch.setenv("TURTLELAB_LIDAR", "lds02")
+        turtlelab.connect("ros")
+        assert made["lidar"] is LDS02
+        turtlelab.connect("ros", lidar="lds01")  # the argument wins
+        assert made["lidar"] is LDS01
+    with pytest.raises(ConfigError, match=r"unknown lidar 'lds3'"):
+        turtlelab.connect("ros", lidar="lds3")
 
 
 def test_a_missing_roslibpy_names_the_extra(monkeypatch):

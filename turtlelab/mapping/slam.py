@@ -57,7 +57,9 @@ class ScanMatchingSlam:
     max_correction_m, max_correction_rad: the largest correction of the odometry prior
         accepted per scan; larger ones are taken as false matches and dropped
     lidar: the LiDAR's noise model; each point of a scan is weighted by 1 / sigma^2 with
-        sigma^2 = sigma_range(r)^2 + map_sigma_m^2 (far returns are noisier: +-5 % beyond 0.5 m)
+        sigma^2 = sigma_range(r)^2 + map_sigma_m^2 (far returns are noisier: +-5 % beyond 0.5 m).
+        None (the default): the robot's, as an ``estimator`` of ``turtlelab.run`` (``obs.lidar``
+        at the first step); the LDS-01 if the robot does not say, or for ``update`` alone
     max_match_range_m: returns further away than this are not matched (but still mapped)
     normal_neighbours: points per neighbourhood for the map's normals
     odometry_sigma_m, odometry_sigma_rad, odometry_drift: how far odometry is trusted
@@ -83,7 +85,7 @@ class ScanMatchingSlam:
         min_matches: int = 40,
         max_correction_m: float = 0.15,
         max_correction_rad: float = 0.2,
-        lidar: LidarSpec = LDS01,
+        lidar: LidarSpec | None = None,
         map_sigma_m: float = 0.01,
         max_match_range_m: float = 3.5,
         normal_neighbours: int = 10,
@@ -99,7 +101,8 @@ class ScanMatchingSlam:
         self.min_matches = integer_at_least("min_matches", min_matches, 3)
         self.max_correction_m = nonnegative_float("max_correction_m", max_correction_m)
         self.max_correction_rad = nonnegative_float("max_correction_rad", max_correction_rad)
-        self.lidar = instance_of("lidar", lidar, LidarSpec, "turtlelab.LidarSpec")
+        self._lidar_from_robot = lidar is None
+        self.lidar = LDS01 if lidar is None else instance_of("lidar", lidar, LidarSpec, "turtlelab.LidarSpec")
         self.map_sigma_m = positive_float("map_sigma_m", map_sigma_m)
         self.max_match_range_m = positive_float("max_match_range_m", max_match_range_m)
         self.normal_neighbours = integer_at_least("normal_neighbours", normal_neighbours, 3)
@@ -218,6 +221,9 @@ class ScanMatchingSlam:
     # ----- as the estimator of turtlelab.run ------------------------------------------------------
     def __call__(self, obs, sent=None) -> np.ndarray:
         """``run(..., estimator=slam)``: insert each new scan, return the pose estimate now."""
+        if self._lidar_from_robot:  # the first step: the robot says which LiDAR it carries
+            self._lidar_from_robot = False
+            self.lidar = getattr(obs, "lidar", None) or self.lidar
         odometry = obs.odometry
         self.odometry_history.append(odometry.stamp_s, odometry.pose)
         scan = obs.scan

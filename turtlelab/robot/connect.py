@@ -14,12 +14,16 @@ use_sim_time       TURTLELAB_ROS_SIM_TIME      auto       follow /clock: auto (w
 clock_timeout_s                                0.5        stop when the followed /clock is silent this long (wall time)
 ground_truth       TURTLELAB_ROS_GROUND_TRUTH  0          simulator only: true_pose() and collisions from /sim/*
 limits                                         LAB        the velocity envelope
+lidar              TURTLELAB_LIDAR             None       the robot's LiDAR, "lds01" or "lds02" (``robot.lidar``)
 =================  ==========================  =========  ==============================================
 
 An argument wins over its environment variable. Simulator options are accepted so a lab
 runs unchanged with ``TURTLELAB_BACKEND=ros``: ``world`` and ``start`` say where the robot
-stands in the lab's frame (odometry is reported in that frame), ``seed``, ``noise`` and
-``lidar`` have nothing to act on (each scan carries its own LiDAR's beams and window). A warning says so once per connect, since the real room is used.
+stands in the lab's frame (odometry is reported in that frame), ``seed`` and ``noise`` have
+nothing to act on. A warning says so once per connect, since the real room is used. ``lidar``
+simulates nothing either (each scan carries its own LiDAR's beams and window): it says which
+LiDAR the robot carries, so the scan consumers take its noise model (``robot.lidar``; None
+when not given).
 The world is kept as the map of the room (``robot.world``).
 
 Time follows ``/clock`` when the robot publishes it, as ROS nodes do with ``use_sim_time``:
@@ -47,7 +51,7 @@ import numpy as np
 from .._validate import pose_array, positive_float
 from ..errors import ConfigError
 from ..frames import wrap_angle
-from ..spec import LAB_LIMITS, SPEC_MAX_ANGULAR_RADPS, SPEC_MAX_LINEAR_MPS, Limits
+from ..spec import LAB_LIMITS, SPEC_MAX_ANGULAR_RADPS, SPEC_MAX_LINEAR_MPS, Limits, lidar_named
 from ..world import World, load_world
 from .link import RosbridgeLink
 from ..ros.profiles import profile_named
@@ -191,7 +195,8 @@ def connect_ros(
             BeyondSpecWarning,
             stacklevel=3,
         )
-    ignored = {k: v for k, v in {"world": world, "start": start, "seed": seed, "noise": noise, "lidar": lidar}.items() if v is not None}
+    lidar_spec = None if lidar is None else lidar_named(lidar)
+    ignored = {k: v for k, v in {"world": world, "start": start, "seed": seed, "noise": noise}.items() if v is not None}
     if isinstance(ignored.get("world"), World):
         ignored["world"] = ignored["world"].name
     if world is not None and not isinstance(world, World):
@@ -213,5 +218,6 @@ def connect_ros(
     transport = None if os.environ.get("ROSLIBPY_TRANSPORT") else "asyncio"
     link = RosbridgeLink(host, port, transport=transport)
     return RosRobot(
-        link, profile=chosen, limits=limits, start=start_pose, world=world, use_sim_time=sim_time, ground_truth=truth, republish_period_s=republish_period_s, **timeouts
+        link, profile=chosen, limits=limits, start=start_pose, world=world, use_sim_time=sim_time, ground_truth=truth, republish_period_s=republish_period_s,
+        lidar=lidar_spec, **timeouts
     )

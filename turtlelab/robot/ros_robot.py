@@ -56,7 +56,7 @@ from ..errors import TurtlelabError
 from ..frames import compose, inverse, wrap_angle
 from ..readings import Imu, Odometry
 from ..readings import Scan
-from ..spec import LAB_LIMITS, Limits
+from ..spec import LAB_LIMITS, LidarSpec, Limits
 from . import exit_stops
 from .link import RobotConnectionError
 from ..ros.messages import MessageError, stamp_seconds, cmd_vel_message, imu_from_message, odometry_from_message, scan_from_message, yaw_quaternion
@@ -123,6 +123,7 @@ class RosRobot(Robot):
         it, False keeps wall time whatever is offered
     clock_timeout_s: stop the robot when /clock (followed) is silent this long [s, wall time]
     ground_truth: follow a simulator's /sim/ground_truth and /sim/events (with ``world``; see above)
+    lidar: the robot's LiDAR (a ``LidarSpec``) as the user says, or None (``robot.lidar``)
     """
 
     def __init__(
@@ -141,8 +142,10 @@ class RosRobot(Robot):
         use_sim_time: bool | None = None,
         clock_timeout_s: float = 0.5,
         ground_truth: bool = False,
+        lidar: LidarSpec | None = None,
     ):
         super().__init__(limits)
+        self.lidar = lidar
         self._link = link
         self._time: WallClock | SimClock = WallClock()
         self._clock = self._time.now_s
