@@ -31,10 +31,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests" / "robot"))  # the lab table the tests run
 
-from ros_lab_table import BY_HAND_LABS, ROS2_LABS  # noqa: E402
+from ros_lab_table import ROS2_LABS  # noqa: E402
 from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
 
-LABS = dict(sorted({**ROS2_LABS, **BY_HAND_LABS}.items()))  # CI's labs and lab 06
+LABS = dict(sorted(ROS2_LABS.items()))  # CI's labs
 
 def cpu_s() -> float:
     """CPU seconds of this process (the server) and its finished children (the kernels)."""
@@ -50,8 +50,9 @@ def run_lab(name: str, backend: str) -> tuple[float, float]:
     command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-n0", "--nbval-lax", "--rootdir", str(ROOT), str(ROOT / "labs" / name)]
     bot = None
     if backend == "ros":
-        bot = VirtualTurtleBot(world=lab.world, profile=lab.profile, port=0, seed=1, real_time_factor=lab.real_time_factor).start()
+        bot = VirtualTurtleBot(world=lab.world, profile=lab.profile, port=0, seed=1, real_time_factor=lab.real_time_factor, lidar=lab.lidar).start()
         env.update(TURTLELAB_ROS_HOST="127.0.0.1", TURTLELAB_ROS_PORT=str(bot.port), TURTLELAB_ROS_GROUND_TRUTH="1" if lab.ground_truth else "0")
+    env["TURTLELAB_LIDAR"] = lab.lidar  # the same LiDAR on both backends
     wall0, cpu0 = time.monotonic(), cpu_s()
     try:
         with tempfile.TemporaryDirectory() as cwd:

@@ -1,11 +1,10 @@
-"""The labs that drive, on the ros backend against a Noetic (ROS 1) virtual TurtleBot3 in simulated time.
+"""The labs that drive (02-04), on the ros backend against a Noetic (ROS 1) virtual TurtleBot3 in simulated time.
 
 As ``test_ros_notebooks.py`` (its own file, so the suite's two workers share the labs):
 ROS 1 messages and stamps, the firmware's 0.5 s command timeout (in the robot's time too).
-Labs 06 and 07 are left out: at the twice real time they need, their runs would add two
-minutes or more to the suite for code paths the four labs here already take on ROS 1 (the
-same client, messages and firmware); lab 07's mapping runs over ROS 2, lab 06 by hand
-(``ros_lab_table.py`` says why).
+Labs 06 and 07 are left out: at the twice real time they need, their runs would add about
+three minutes of a worker's time to the suite (lab 06 alone 65-100 s) for code paths the three
+labs here already take on ROS 1 (the same client, messages and firmware); both run over ROS 2.
 """
 
 from __future__ import annotations

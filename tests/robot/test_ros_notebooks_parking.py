@@ -1,0 +1,26 @@
+"""Lab 06 on the ros backend, against the virtual TurtleBot3 at twice real time (ROS 2).
+
+As ``test_ros_notebooks.py`` (its own file, so the suite's two workers share the labs): the
+lab's four parks drive the robot over ROS, each judged on the simulator's ground truth asked
+for over ROS; the docking scenarios and the sweep stay on the simulator, as the lab says.
+Its judged claims hold with the command landing a control period or so after the scan it
+answers (the report's parker enters the box along its path's line), and the rate is the
+one a loaded machine keeps up with (``ros_lab_table.py`` says why).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("roslibpy", reason="the ros backend needs roslibpy (the ros extra)")
+pytest.importorskip("nbval", reason="notebooks run under nbval (the test extra)")
+from ros_lab_table import ROS2_LABS  # noqa: E402
+from ros_labs import check_lab  # noqa: E402
+
+pytestmark = pytest.mark.slow  # whole labs over ROS: the full suite runs them, the newest interpreter's unit run does not
+
+
+def test_the_parking_lab_runs_unchanged_on_the_ros_backend(tmp_path):
+    name = "06_parking.ipynb"
+    lab = ROS2_LABS[name]
+    check_lab(name, lab.world, tmp_path, profile=lab.profile, real_time_factor=lab.real_time_factor, ground_truth=lab.ground_truth)
