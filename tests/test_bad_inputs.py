@@ -29,7 +29,7 @@ BAY_SIZE = (0.3, 0.3)
         ((("a", "b", "c"), BAY_SIZE), {}, r"bay_guess_W must be a pose \[x, y, theta\] of 3 finite numbers, got \('a', 'b', 'c'\)"),
         (((1.0, 2.0, 0.0), BAY_SIZE), {"limits": (0.16, 2.5)}, r"limits must be a turtlelab.Limits, got \(0.16, 2.5\) \(tuple\)"),
         (((1.0, 2.0, 0.0), BAY_SIZE), {"spec": "burger"}, r"spec must be a turtlelab.RobotSpec, got 'burger' \(str\)"),
-        (((1.0, 2.0, 0.0), BAY_SIZE), {"lidar": None}, r"lidar must be a turtlelab.LidarSpec, got None \(NoneType\)"),
+        (((1.0, 2.0, 0.0), BAY_SIZE), {"lidar": "lds02"}, r"lidar must be a turtlelab.LidarSpec, got 'lds02' \(str\)"),
     ],
 )
 def test_bay_parker_rejects(args, options, message):
