@@ -30,6 +30,11 @@ def run_notebook_on_ros(
         env = dict(os.environ, TURTLELAB_BACKEND="ros", TURTLELAB_ROS_HOST="127.0.0.1", TURTLELAB_ROS_PORT=str(bot.port))
         env["TURTLELAB_ROS_GROUND_TRUTH"] = "1" if ground_truth else "0"
         env["TURTLELAB_LIDAR"] = lidar  # the robot's LiDAR, as a student names it: the scan consumers take its noise model
+        # this process serves the robot: a loaded machine that does not run it for half a second
+        # freezes its /clock, and with it the simulated robot, which then moves no more than the
+        # clock does; the safety layer's 0.5 s default for a silent clock (tested in
+        # test_ros_sim_time.py) would stop the lab there, so the labs allow 3 s of wall time
+        env["TURTLELAB_ROS_CLOCK_TIMEOUT"] = "3"
         env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
         most_clients, done = [0], threading.Event()
 

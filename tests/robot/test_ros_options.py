@@ -110,6 +110,30 @@ def test_simulator_options_warn_once_and_say_the_real_room_is_used(monkeypatch):
     np.testing.assert_allclose(made["start"], [0.75, 0.75, 0.0])
 
 
+def test_the_clock_timeout_comes_from_the_option_else_the_environment(monkeypatch):
+    made = {}
+
+    class Recorder:
+        def __init__(self, link, **options):
+            made.update(options)
+
+    monkeypatch.setattr(connect_module, "RosRobot", Recorder)
+    monkeypatch.delenv("TURTLELAB_ROS_CLOCK_TIMEOUT", raising=False)
+    turtlelab.connect("ros")
+    assert made["clock_timeout_s"] == 0.5
+    monkeypatch.setenv("TURTLELAB_ROS_CLOCK_TIMEOUT", "3")
+    turtlelab.connect("ros")
+    assert made["clock_timeout_s"] == 3.0
+    turtlelab.connect("ros", clock_timeout_s=0.2)  # the argument wins
+    assert made["clock_timeout_s"] == 0.2
+    monkeypatch.setenv("TURTLELAB_ROS_CLOCK_TIMEOUT", "soon")
+    with pytest.raises(ConfigError, match=r"clock_timeout_s \(from TURTLELAB_ROS_CLOCK_TIMEOUT\) must be a number of seconds > 0, got 'soon'"):
+        turtlelab.connect("ros")
+    monkeypatch.setenv("TURTLELAB_ROS_CLOCK_TIMEOUT", "0")
+    with pytest.raises(ConfigError, match=r"clock_timeout_s \(from TURTLELAB_ROS_CLOCK_TIMEOUT\) must be a number of seconds > 0, got '0'"):
+        turtlelab.connect("ros")
+
+
 def test_lidar_names_the_robots_lidar_from_the_option_else_the_environment(monkeypatch):
     from turtlelab.spec import LDS01, LDS02
 

@@ -11,7 +11,7 @@ deadman_s                                      0.5        a command expires this
 odom_timeout_s                                 0.5        stop when /odom is silent this long
 scan_timeout_s                                 1.0        stop when /scan is silent this long
 use_sim_time       TURTLELAB_ROS_SIM_TIME      auto       follow /clock: auto (when the robot publishes it), 1 or 0
-clock_timeout_s                                0.5        stop when the followed /clock is silent this long (wall time)
+clock_timeout_s    TURTLELAB_ROS_CLOCK_TIMEOUT 0.5       stop when the followed /clock is silent this long (wall time)
 ground_truth       TURTLELAB_ROS_GROUND_TRUTH  0          simulator only: true_pose() and collisions from /sim/*
 limits                                         LAB        the velocity envelope
 lidar              TURTLELAB_LIDAR             None       the robot's LiDAR, "lds01" or "lds02" (``robot.lidar``)
@@ -57,13 +57,14 @@ from .link import RosbridgeLink
 from ..ros.profiles import profile_named
 from .ros_robot import RosRobot
 
-__all__ = ["connect_ros", "SimulatorOptionWarning", "BeyondSpecWarning", "HOST_ENV", "PORT_ENV", "PROFILE_ENV", "SIM_TIME_ENV", "GROUND_TRUTH_ENV"]
+__all__ = ["connect_ros", "SimulatorOptionWarning", "BeyondSpecWarning", "HOST_ENV", "PORT_ENV", "PROFILE_ENV", "SIM_TIME_ENV", "GROUND_TRUTH_ENV", "CLOCK_TIMEOUT_ENV"]
 
 HOST_ENV = "TURTLELAB_ROS_HOST"
 PORT_ENV = "TURTLELAB_ROS_PORT"
 PROFILE_ENV = "TURTLELAB_ROS_PROFILE"
 SIM_TIME_ENV = "TURTLELAB_ROS_SIM_TIME"
 GROUND_TRUTH_ENV = "TURTLELAB_ROS_GROUND_TRUTH"
+CLOCK_TIMEOUT_ENV = "TURTLELAB_ROS_CLOCK_TIMEOUT"
 _SIM_TIME_WORDS = {"auto": None, "1": True, "true": True, "yes": True, "0": False, "false": False, "no": False}
 
 _HOST_PATTERN = re.compile(r"^[A-Za-z0-9.\-:\[\]]+$")  # a name, IPv4 or bracketed IPv6, no scheme or path
@@ -95,6 +96,17 @@ def _host(value) -> str:
             f"(no 'ws://' and no port), got {host!r}"
         )
     return host
+
+
+def _clock_timeout(value) -> float:
+    """The wall seconds a followed /clock may stay silent: the argument, else its environment variable, else 0.5."""
+    timeout, source = _from_env(value, "clock_timeout_s", CLOCK_TIMEOUT_ENV)
+    if timeout is None:
+        return 0.5
+    try:
+        return positive_float(source, float(timeout))
+    except (TypeError, ValueError):
+        raise ConfigError(f"{source} must be a number of seconds > 0, got {timeout!r}") from None
 
 
 def _port(value) -> int:
@@ -158,7 +170,7 @@ def connect_ros(
     odom_timeout_s: float = 0.5,
     scan_timeout_s: float = 1.0,
     use_sim_time: bool | None = None,
-    clock_timeout_s: float = 0.5,
+    clock_timeout_s: float | None = None,
     ground_truth: bool | None = None,
     world=None,
     start=None,
@@ -178,7 +190,7 @@ def connect_ros(
         "deadman_s": positive_float("deadman_s", deadman_s),
         "odom_timeout_s": positive_float("odom_timeout_s", odom_timeout_s),
         "scan_timeout_s": positive_float("scan_timeout_s", scan_timeout_s),
-        "clock_timeout_s": positive_float("clock_timeout_s", clock_timeout_s),
+        "clock_timeout_s": _clock_timeout(clock_timeout_s),
     }
     sim_time = _switch("use_sim_time", use_sim_time, SIM_TIME_ENV, "auto: follow /clock when the robot publishes it")
     truth = bool(_switch("ground_truth", ground_truth, GROUND_TRUTH_ENV, "off"))
