@@ -6,8 +6,7 @@ Both are controllers for ``turtlelab.run``: called with an Observation, they ret
 ``ReportParker`` (the report's sections 3.2-4.2): a predefined path of waypoints along the
 wall and into the box. At each step the scan offset (``turtlelab.offsets.scan_offset``) shifts
 the point the robot steers to sideways, away from an obstacle in the search box; near the
-goal, parking mode makes the shift smaller. The robot stops and scans at each waypoint. Over
-the last ``lookahead_m`` it follows the path's line, unshifted, and stops level with the goal.
+goal, parking mode makes the shift smaller. The robot stops and scans at each waypoint.
 
 ``BayParker`` (ours, in ``turtlelab.bayparker``): finds the bay in the scan
 (``turtlelab.bay.locate_bay``), plans a path of straight segments to a pose in front of its
@@ -146,25 +145,9 @@ class ReportParker:
             shifted = np.asarray(self.shift_target(ahead, pose, closest, parking_mode, self.box), dtype=float)
             offset_m = float(np.dot(shifted - ahead, _left(pose[2])))
         self.offsets.append((obs.t_s, offset_m, parking_mode))
-        if last and carrot_s >= length:
-            return self._enter(obs, a, e, length, s)
-        step = move_to(shifted, pose, self.gains, self.limits)
-        return step.v_mps, step.w_radps
-
-    def _enter(self, obs, a, e, length, s):
-        """The last ``lookahead_m`` into the bay: on the path's line, unshifted, to the goal along it.
-
-        Steering at the goal point itself would turn every centimetre the robot is off the line
-        into a heading error as the distance shrinks, ever more so the later the command lands
-        (a real robot's latency between scan and command): instead the carrot stays
-        ``lookahead_m`` ahead on the line, past the goal, so the heading converges to the
-        line's as the lateral error does; the speed is the P-law's on what is left of the line,
-        v = k_x (length - s), and the robot stops once that is within the tolerance.
-        """
-        remaining_m = length - s
-        if remaining_m < self.gains.tolerance_m:
+        # within lookahead_m of the goal: the goal itself, the parking spot is not shifted
+        target = b if last and carrot_s >= length else shifted
+        step = move_to(target, pose, self.gains, self.limits)
+        if last and step.arrived:
             return None
-        carrot = a + e * (s + self.lookahead_m) / length  # on the line through the goal, beyond it near the end
-        step = move_to(carrot, obs.pose, self.gains, self.limits)
-        v_mps = min(step.v_mps, self.gains.k_x * remaining_m)
-        return self.limits.clamp(v_mps, step.w_radps)
+        return step.v_mps, step.w_radps

@@ -3,9 +3,9 @@
 As ``test_ros_notebooks.py`` (its own file, so the suite's two workers share the labs): the
 lab's four parks drive the robot over ROS, each judged on the simulator's ground truth asked
 for over ROS; the docking scenarios and the sweep stay on the simulator, as the lab says.
-Its judged claims hold with the command landing a control period or so after the scan it
-answers (the report's parker enters the box along its path's line), and the rate is the
-one a loaded machine keeps up with (``ros_lab_table.py`` says why).
+Over ROS each command lands a control period or so after the odometry it answers, and the lab
+judges the report's parks there with a heading tolerance that says so (20 deg, not the task's
+10); the rate is the one a loaded machine keeps up with (``ros_lab_table.py`` says why).
 """
 
 from __future__ import annotations
