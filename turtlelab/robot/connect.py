@@ -1,21 +1,21 @@
 """``connect_ros``: the ros backend's options, checked, with their environment variables.
 
-=================  ==========================  =========  ==============================================
-option             environment variable        default    meaning
-=================  ==========================  =========  ==============================================
-host               TURTLELAB_ROS_HOST          127.0.0.1  where rosbridge_server runs (the robot)
-port               TURTLELAB_ROS_PORT          9090       its WebSocket port
-profile            TURTLELAB_ROS_PROFILE       detected   noetic, humble or jazzy (None: ask rosapi)
-connect_timeout_s                              5.0        give up connecting (and waiting for sensors)
-deadman_s                                      0.5        a command expires this long after the last drive/sleep
-odom_timeout_s                                 0.5        stop when /odom is silent this long
-scan_timeout_s                                 1.0        stop when /scan is silent this long
-use_sim_time       TURTLELAB_ROS_SIM_TIME      auto       follow /clock: auto (when the robot publishes it), 1 or 0
-clock_timeout_s    TURTLELAB_ROS_CLOCK_TIMEOUT 0.5       stop when the followed /clock is silent this long (wall time)
-ground_truth       TURTLELAB_ROS_GROUND_TRUTH  0          simulator only: true_pose() and collisions from /sim/*
-limits                                         LAB        the velocity envelope
-lidar              TURTLELAB_LIDAR             None       the robot's LiDAR, "lds01" or "lds02" (``robot.lidar``)
-=================  ==========================  =========  ==============================================
+=================  ===========================  =========  ==============================================
+option             environment variable         default    meaning
+=================  ===========================  =========  ==============================================
+host               TURTLELAB_ROS_HOST           127.0.0.1  where rosbridge_server runs (the robot)
+port               TURTLELAB_ROS_PORT           9090       its WebSocket port
+profile            TURTLELAB_ROS_PROFILE        detected   noetic, humble or jazzy (None: ask rosapi)
+connect_timeout_s                               5.0        give up connecting (and waiting for sensors)
+deadman_s                                       0.5        a command expires this long after the last drive/sleep
+odom_timeout_s                                  0.5        stop when /odom is silent this long
+scan_timeout_s                                  1.0        stop when /scan is silent this long
+use_sim_time       TURTLELAB_ROS_SIM_TIME       auto       follow /clock: auto (when the robot publishes it), 1 or 0
+clock_timeout_s    TURTLELAB_ROS_CLOCK_TIMEOUT  0.5        stop when the followed /clock is silent this long (wall time)
+ground_truth       TURTLELAB_ROS_GROUND_TRUTH   0          simulator only: true_pose() and collisions from /sim/*
+limits                                          LAB        the velocity envelope
+lidar              TURTLELAB_LIDAR              None       the robot's LiDAR, "lds01" or "lds02" (``robot.lidar``)
+=================  ===========================  =========  ==============================================
 
 An argument wins over its environment variable. Simulator options are accepted so a lab
 runs unchanged with ``TURTLELAB_BACKEND=ros``: ``world`` and ``start`` say where the robot
