@@ -1,25 +1,29 @@
 """``connect_ros``: the ros backend's options, checked, with their environment variables.
 
-=================  ==========================  =========  ==============================================
-option             environment variable        default    meaning
-=================  ==========================  =========  ==============================================
-host               TURTLELAB_ROS_HOST          127.0.0.1  where rosbridge_server runs (the robot)
-port               TURTLELAB_ROS_PORT          9090       its WebSocket port
-profile            TURTLELAB_ROS_PROFILE       detected   noetic, humble or jazzy (None: ask rosapi)
-connect_timeout_s                              5.0        give up connecting (and waiting for sensors)
-deadman_s                                      0.5        a command expires this long after the last drive/sleep
-odom_timeout_s                                 0.5        stop when /odom is silent this long
-scan_timeout_s                                 1.0        stop when /scan is silent this long
-use_sim_time       TURTLELAB_ROS_SIM_TIME      auto       follow /clock: auto (when the robot publishes it), 1 or 0
-clock_timeout_s                                0.5        stop when the followed /clock is silent this long (wall time)
-ground_truth       TURTLELAB_ROS_GROUND_TRUTH  0          simulator only: true_pose() and collisions from /sim/*
-limits                                         LAB        the velocity envelope
-=================  ==========================  =========  ==============================================
+=================  ===========================  =========  ==============================================
+option             environment variable         default    meaning
+=================  ===========================  =========  ==============================================
+host               TURTLELAB_ROS_HOST           127.0.0.1  where rosbridge_server runs (the robot)
+port               TURTLELAB_ROS_PORT           9090       its WebSocket port
+profile            TURTLELAB_ROS_PROFILE        detected   noetic, humble or jazzy (None: ask rosapi)
+connect_timeout_s                               5.0        give up connecting (and waiting for sensors)
+deadman_s                                       0.5        a command expires this long after the last drive/sleep
+odom_timeout_s                                  0.5        stop when /odom is silent this long
+scan_timeout_s                                  1.0        stop when /scan is silent this long
+use_sim_time       TURTLELAB_ROS_SIM_TIME       auto       follow /clock: auto (when the robot publishes it), 1 or 0
+clock_timeout_s    TURTLELAB_ROS_CLOCK_TIMEOUT  0.5        stop when the followed /clock is silent this long (wall time)
+ground_truth       TURTLELAB_ROS_GROUND_TRUTH   0          simulator only: true_pose() and collisions from /sim/*
+limits                                          LAB        the velocity envelope
+lidar              TURTLELAB_LIDAR              None       the robot's LiDAR, "lds01" or "lds02" (``robot.lidar``)
+=================  ===========================  =========  ==============================================
 
 An argument wins over its environment variable. Simulator options are accepted so a lab
 runs unchanged with ``TURTLELAB_BACKEND=ros``: ``world`` and ``start`` say where the robot
-stands in the lab's frame (odometry is reported in that frame), ``seed``, ``noise`` and
-``lidar`` have nothing to act on (each scan carries its own LiDAR's beams and window). A warning says so once per connect, since the real room is used.
+stands in the lab's frame (odometry is reported in that frame), ``seed`` and ``noise`` have
+nothing to act on. A warning says so once per connect, since the real room is used. ``lidar``
+simulates nothing either (each scan carries its own LiDAR's beams and window): it says which
+LiDAR the robot carries, so the scan consumers take its noise model (``robot.lidar``; None
+when not given).
 The world is kept as the map of the room (``robot.world``).
 
 Time follows ``/clock`` when the robot publishes it, as ROS nodes do with ``use_sim_time``:
@@ -47,19 +51,20 @@ import numpy as np
 from .._validate import pose_array, positive_float
 from ..errors import ConfigError
 from ..frames import wrap_angle
-from ..spec import LAB_LIMITS, SPEC_MAX_ANGULAR_RADPS, SPEC_MAX_LINEAR_MPS, Limits
+from ..spec import LAB_LIMITS, SPEC_MAX_ANGULAR_RADPS, SPEC_MAX_LINEAR_MPS, Limits, lidar_named
 from ..world import World, load_world
 from .link import RosbridgeLink
 from ..ros.profiles import profile_named
 from .ros_robot import RosRobot
 
-__all__ = ["connect_ros", "SimulatorOptionWarning", "BeyondSpecWarning", "HOST_ENV", "PORT_ENV", "PROFILE_ENV", "SIM_TIME_ENV", "GROUND_TRUTH_ENV"]
+__all__ = ["connect_ros", "SimulatorOptionWarning", "BeyondSpecWarning", "HOST_ENV", "PORT_ENV", "PROFILE_ENV", "SIM_TIME_ENV", "GROUND_TRUTH_ENV", "CLOCK_TIMEOUT_ENV"]
 
 HOST_ENV = "TURTLELAB_ROS_HOST"
 PORT_ENV = "TURTLELAB_ROS_PORT"
 PROFILE_ENV = "TURTLELAB_ROS_PROFILE"
 SIM_TIME_ENV = "TURTLELAB_ROS_SIM_TIME"
 GROUND_TRUTH_ENV = "TURTLELAB_ROS_GROUND_TRUTH"
+CLOCK_TIMEOUT_ENV = "TURTLELAB_ROS_CLOCK_TIMEOUT"
 _SIM_TIME_WORDS = {"auto": None, "1": True, "true": True, "yes": True, "0": False, "false": False, "no": False}
 
 _HOST_PATTERN = re.compile(r"^[A-Za-z0-9.\-:\[\]]+$")  # a name, IPv4 or bracketed IPv6, no scheme or path
@@ -91,6 +96,17 @@ def _host(value) -> str:
             f"(no 'ws://' and no port), got {host!r}"
         )
     return host
+
+
+def _clock_timeout(value) -> float:
+    """The wall seconds a followed /clock may stay silent: the argument, else its environment variable, else 0.5."""
+    timeout, source = _from_env(value, "clock_timeout_s", CLOCK_TIMEOUT_ENV)
+    if timeout is None:
+        return 0.5
+    try:
+        return positive_float(source, float(timeout))
+    except (TypeError, ValueError):
+        raise ConfigError(f"{source} must be a number of seconds > 0, got {timeout!r}") from None
 
 
 def _port(value) -> int:
@@ -154,7 +170,7 @@ def connect_ros(
     odom_timeout_s: float = 0.5,
     scan_timeout_s: float = 1.0,
     use_sim_time: bool | None = None,
-    clock_timeout_s: float = 0.5,
+    clock_timeout_s: float | None = None,
     ground_truth: bool | None = None,
     world=None,
     start=None,
@@ -174,7 +190,7 @@ def connect_ros(
         "deadman_s": positive_float("deadman_s", deadman_s),
         "odom_timeout_s": positive_float("odom_timeout_s", odom_timeout_s),
         "scan_timeout_s": positive_float("scan_timeout_s", scan_timeout_s),
-        "clock_timeout_s": positive_float("clock_timeout_s", clock_timeout_s),
+        "clock_timeout_s": _clock_timeout(clock_timeout_s),
     }
     sim_time = _switch("use_sim_time", use_sim_time, SIM_TIME_ENV, "auto: follow /clock when the robot publishes it")
     truth = bool(_switch("ground_truth", ground_truth, GROUND_TRUTH_ENV, "off"))
@@ -191,7 +207,8 @@ def connect_ros(
             BeyondSpecWarning,
             stacklevel=3,
         )
-    ignored = {k: v for k, v in {"world": world, "start": start, "seed": seed, "noise": noise, "lidar": lidar}.items() if v is not None}
+    lidar_spec = None if lidar is None else lidar_named(lidar)
+    ignored = {k: v for k, v in {"world": world, "start": start, "seed": seed, "noise": noise}.items() if v is not None}
     if isinstance(ignored.get("world"), World):
         ignored["world"] = ignored["world"].name
     if world is not None and not isinstance(world, World):
@@ -213,5 +230,6 @@ def connect_ros(
     transport = None if os.environ.get("ROSLIBPY_TRANSPORT") else "asyncio"
     link = RosbridgeLink(host, port, transport=transport)
     return RosRobot(
-        link, profile=chosen, limits=limits, start=start_pose, world=world, use_sim_time=sim_time, ground_truth=truth, republish_period_s=republish_period_s, **timeouts
+        link, profile=chosen, limits=limits, start=start_pose, world=world, use_sim_time=sim_time, ground_truth=truth, republish_period_s=republish_period_s,
+        lidar=lidar_spec, **timeouts
     )
