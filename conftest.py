@@ -17,7 +17,7 @@ from pathlib import PurePosixPath
 
 # longest first under nbval, as measured with  python -m pytest -q -n0 --durations=0 labs/
 # (the cells' setup, call and teardown summed per notebook); a lab not listed goes after these
-LONGEST_FIRST = ("04_ekf", "07_mapping", "06_parking", "02_move_to", "05_scan_offsets", "03_square", "01_frames")
+LONGEST_FIRST = ("06_parking", "04_ekf", "07_mapping", "02_move_to", "03_square", "05_scan_offsets", "01_frames")
 
 
 def _rank(file: str) -> tuple[int, str]:

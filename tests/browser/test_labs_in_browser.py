@@ -72,10 +72,11 @@ def test_every_figure_is_drawn_in_the_browser(path, server, page):
     assert not error_outputs(page), error_outputs(page)
     for cell in cells_with_sliders(page):  # a panel: a key press on its first slider draws a new picture
         before = page.locator(CODE_CELLS).nth(cell).locator(".widget-readout").first.inner_text()
-        if server.app == "lab":  # keys: right, left, ... (Notebook 7 keeps the arrow keys: the mouse there)
-            times_s = [slider_change_s(page, cell, 0, key) for key in ("ArrowRight", "ArrowLeft", "ArrowRight", "ArrowLeft", "ArrowRight")]
+        # three settings the panel has not seen, then two steps back to ones it has (its cache)
+        if server.app == "lab":  # keys (Notebook 7 keeps the arrow keys for itself: the mouse there)
+            times_s = [slider_change_s(page, cell, 0, key) for key in ("ArrowRight",) * 3 + ("ArrowLeft",) * 2]
         else:
-            times_s = [slider_change_s(page, cell, 0, click_dx_px=dx) for dx in (30, -30, 30, -30, 30)]
+            times_s = [slider_change_s(page, cell, 0, click_dx_px=dx) for dx in (30, 30, 30, -30, -30)]
         after = page.locator(CODE_CELLS).nth(cell).locator(".widget-readout").first.inner_text()
         assert after != before, f"the slider's readout stayed at {before} after a key press"
         record_times(f"{server.app} {path.stem} cell {cell}: {'key press' if server.app == 'lab' else 'click'} to new picture [s] " + " ".join(f"{t:.3f}" for t in times_s))
