@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import platform
-import time
 
 import numpy as np
 
@@ -71,12 +70,7 @@ def main(argv=None) -> None:
     ratio = timing.median(samples["swept (today)"]) / timing.median(samples["end of step (first version)"])
     print(f"\nswept / end of step, wall time: {ratio:.3f} (target: at most 1.10)")
     # on a shared machine the process's own CPU time moves less with the other jobs than wall time
-    cpu = {name: [] for name in cases}
-    for k in range(args.rounds):
-        for name in list(cases)[:: 1 if k % 2 == 0 else -1]:
-            t0 = time.process_time()
-            cases[name]()
-            cpu[name].append(time.process_time() - t0)
+    cpu = timing.interleaved_cpu(cases, rounds=args.rounds)
     cpu_ratio = timing.median(cpu["swept (today)"]) / timing.median(cpu["end of step (first version)"])
     print(f"swept / end of step, CPU time: {cpu_ratio:.3f} (medians {timing.median(cpu['swept (today)']):.3f} s and "
           f"{timing.median(cpu['end of step (first version)']):.3f} s)")

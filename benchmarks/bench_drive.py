@@ -30,7 +30,6 @@ import argparse
 import importlib
 import os
 import platform
-import time
 
 import numpy as np
 
@@ -86,12 +85,7 @@ def main(argv=None) -> None:
     cases = {name: (lambda p=package, r=robot: plain_minute(p, r)) for name, (package, robot) in robots.items()}
     print(f"before: {load()}")
     samples = timing.interleaved(cases, rounds=args.rounds, calls=1)
-    cpu = {name: [] for name in cases}  # the process's CPU time moves less with the other jobs than wall time
-    for k in range(args.rounds):
-        for name in list(cases)[:: 1 if k % 2 == 0 else -1]:
-            t0 = time.process_time()
-            cases[name]()
-            cpu[name].append(time.process_time() - t0)
+    cpu = timing.interleaved_cpu(cases, rounds=args.rounds)
     print(f"after:  {load()}")
     baseline_name = f"baseline {args.baseline}"
     print(f"\nwall time of one simulated minute of plain driving; {args.rounds} interleaved runs each; {platform.python_version()}, numpy {np.__version__}")

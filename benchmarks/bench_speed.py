@@ -19,7 +19,6 @@ import argparse
 import importlib
 import os
 import platform
-import time
 
 import numpy as np
 
@@ -66,12 +65,7 @@ def main(argv=None) -> None:
     print(f"after:  {load()}")
     print(f"\nwall time of one simulated minute; {args.rounds} interleaved runs each; {platform.python_version()}, numpy {np.__version__}")
     print(timing.report(samples, unit="s ", scale=1.0, baseline="SimRobot baseline"))
-    cpu = {name: [] for name in cases}  # the process's CPU time moves less with the other jobs than wall time
-    for k in range(args.rounds):
-        for name in list(cases)[:: 1 if k % 2 == 0 else -1]:
-            t0 = time.process_time()
-            cases[name]()
-            cpu[name].append(time.process_time() - t0)
+    cpu = timing.interleaved_cpu(cases, rounds=args.rounds)
     med = {name: timing.median(v) for name, v in samples.items()}
     cpu_med = {name: timing.median(v) for name, v in cpu.items()}
     today, before = "SimRobot today", "SimRobot baseline"

@@ -28,6 +28,19 @@ def interleaved(cases: dict[str, Callable[[], object]], *, rounds: int, calls: i
     return samples
 
 
+def interleaved_cpu(cases: dict[str, Callable[[], object]], *, rounds: int) -> dict[str, list[float]]:
+    """CPU seconds of this process per call of each case, ``rounds`` samples each, the order
+    reversed every other round: on a shared machine CPU time moves less with the other jobs
+    than wall time does."""
+    samples: dict[str, list[float]] = {name: [] for name in cases}
+    for k in range(rounds):
+        for name in list(cases)[:: 1 if k % 2 == 0 else -1]:
+            start = time.process_time()
+            cases[name]()
+            samples[name].append(time.process_time() - start)
+    return samples
+
+
 def median(values: list[float]) -> float:
     return statistics.median(values)
 
