@@ -238,7 +238,8 @@ def test_a_frozen_robot_is_a_stale_sensor_then_a_dead_link():
     robot = None
     try:
         port = int(re.search(r"ws://127\.0\.0\.1:(\d+)", server.stdout.readline()).group(1))
-        robot = turtlelab.connect("ros", port=port)
+        # the deadman (0.5 s by default) would race the stale /odom: here only the sensor may stop the robot
+        robot = turtlelab.connect("ros", port=port, deadman_s=5.0)
         robot.drive(0.1, 0.0)
         robot.sleep(0.2)
         os.kill(server.pid, signal.SIGSTOP)
