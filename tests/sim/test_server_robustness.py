@@ -76,10 +76,22 @@ class Watcher(threading.Thread):
             self.calls.append((start, end))
             time.sleep(0.02)
 
+    def start(self) -> None:
+        """Start calling, and return once the first call is answered: the watch covers what follows."""
+        super().start()
+        self._wait_for_calls(1)
+
+    def _wait_for_calls(self, n: int) -> None:
+        deadline = time.monotonic() + TIMEOUT_S
+        while len(self.calls) < n and self.is_alive() and time.monotonic() < deadline:
+            time.sleep(0.005)
+
     def long_waits(self, longer_than_s: float) -> list[tuple[float, float]]:
         return [(a, b) for a, b in self.calls if b - a > longer_than_s]
 
     def finish(self) -> float:
+        # two more calls after whatever was watched, and six at least: a quick attack is over in a few calls
+        self._wait_for_calls(max(6, len(self.calls) + 2))
         self.halt.set()
         self.join(TIMEOUT_S)
         self.client.close()
