@@ -20,6 +20,19 @@ def clean_env(monkeypatch):
         monkeypatch.delenv(name, raising=False)
 
 
+@pytest.fixture
+def made(monkeypatch):
+    """The options connect() hands to RosRobot, recorded instead of connecting."""
+    options = {}
+
+    class Recorder:
+        def __init__(self, link, **given):
+            options.update(given)
+
+    monkeypatch.setattr(connect_module, "RosRobot", Recorder)
+    return options
+
+
 @pytest.mark.parametrize("value", ["ws://robot:9090", "robot:9090/x", "", "my robot", 12])
 def test_bad_hosts(value):
     with pytest.raises(ConfigError, match=r"host must be a host name or IP address .* got"):
@@ -94,14 +107,7 @@ def test_start_poses_from_worlds():
         _start_pose(None, "A")
 
 
-def test_simulator_options_warn_once_and_say_the_real_room_is_used(monkeypatch):
-    made = {}
-
-    class Recorder:
-        def __init__(self, link, **options):
-            made.update(options)
-
-    monkeypatch.setattr(connect_module, "RosRobot", Recorder)
+def test_simulator_options_warn_once_and_say_the_real_room_is_used(made):
     with pytest.warns(SimulatorOptionWarning) as caught:
         turtlelab.connect("ros", world="square", seed=1, noise=False)
     assert len(caught) == 1
@@ -110,14 +116,7 @@ def test_simulator_options_warn_once_and_say_the_real_room_is_used(monkeypatch):
     np.testing.assert_allclose(made["start"], [0.75, 0.75, 0.0])
 
 
-def test_the_clock_timeout_comes_from_the_option_else_the_environment(monkeypatch):
-    made = {}
-
-    class Recorder:
-        def __init__(self, link, **options):
-            made.update(options)
-
-    monkeypatch.setattr(connect_module, "RosRobot", Recorder)
+def test_the_clock_timeout_comes_from_the_option_else_the_environment(monkeypatch, made):
     monkeypatch.delenv("TURTLELAB_ROS_CLOCK_TIMEOUT", raising=False)
     turtlelab.connect("ros")
     assert made["clock_timeout_s"] == 0.5
@@ -134,16 +133,9 @@ def test_the_clock_timeout_comes_from_the_option_else_the_environment(monkeypatc
         turtlelab.connect("ros")
 
 
-def test_lidar_names_the_robots_lidar_from_the_option_else_the_environment(monkeypatch):
+def test_lidar_names_the_robots_lidar_from_the_option_else_the_environment(monkeypatch, made):
     from turtlelab.spec import LDS01, LDS02
 
-    made = {}
-
-    class Recorder:
-        def __init__(self, link, **options):
-            made.update(options)
-
-    monkeypatch.setattr(connect_module, "RosRobot", Recorder)
     monkeypatch.delenv("TURTLELAB_LIDAR", raising=False)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the LiDAR a robot carries is no simulator option: no warning
