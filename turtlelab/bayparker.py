@@ -44,7 +44,7 @@ from .control import Gains, move_to
 from .errors import ConfigError
 from .frames import PoseHistory, compose, relative_pose, wrap_angle
 from .gridplan import ClearanceGrid, NoPathError, plan_path
-from .spec import BURGER, LAB_LIMITS, LDS01, LidarSpec, Limits, RobotSpec
+from .spec import BURGER, LAB_LIMITS, LidarSpec, Limits, RobotSpec, given_lidar, modelled_lidar
 
 __all__ = ["BayParker", "BayParkerTuning", "Phase", "PointMap", "BayFixes", "plan_approach", "footprint_centre_R"]
 
@@ -275,8 +275,8 @@ class BayParker:
         self.bay_guess = pose_array("bay_guess_W", bay_guess_W)
         self.bay_size_m = check_size(bay_size_m)
         self.spec = instance_of("spec", spec, RobotSpec, "turtlelab.RobotSpec")
-        self._lidar_from_robot = lidar is None
-        self.lidar = LDS01 if lidar is None else instance_of("lidar", lidar, LidarSpec, "turtlelab.LidarSpec")
+        self._lidar_given = given_lidar(lidar)
+        self.lidar = modelled_lidar(self._lidar_given)
         self.limits = instance_of("limits", limits, Limits, "turtlelab.Limits")
         self.tuning = instance_of("tuning", tuning, BayParkerTuning, "turtlelab.parking.BayParkerTuning")
         tu = self.tuning
@@ -497,9 +497,7 @@ class BayParker:
         return None
 
     def __call__(self, obs):
-        if self._lidar_from_robot:  # the first step: the robot says which LiDAR it carries
-            self._lidar_from_robot = False
-            self.lidar = self.fixes.lidar = getattr(obs, "lidar", None) or self.lidar
+        self.lidar = self.fixes.lidar = modelled_lidar(self._lidar_given, obs)  # the robot says which LiDAR it carries
         self.odometry_history.append(obs.t_s, obs.pose)
         fresh = self._perceive(obs, wide=self._phase is Phase.SEARCH)
         while self._phase in self._handlers:

@@ -23,10 +23,10 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ._validate import instance_of, pose_array, positive_float
+from ._validate import pose_array, positive_float
 from .bay import check_size, locate_bay
 from .frames import relative_pose, wrap_angle
-from .spec import LDS01, LidarSpec
+from .spec import LidarSpec, given_lidar, modelled_lidar
 
 __all__ = ["dock_step", "Docker", "DockStep"]
 
@@ -73,8 +73,8 @@ class Docker:
         self.step = step
         self.bay_W = pose_array("bay_guess_W", bay_guess_W)
         self.bay_size_m = check_size(bay_size_m)
-        self._lidar_from_robot = lidar is None
-        self.lidar = LDS01 if lidar is None else instance_of("lidar", lidar, LidarSpec, "turtlelab.LidarSpec")
+        self._lidar_given = given_lidar(lidar)
+        self.lidar = modelled_lidar(self._lidar_given)
         self.still_s = positive_float("still_s", still_s)
         self.fixes = 0
         self.stalled = False
@@ -107,9 +107,7 @@ class Docker:
             self.fixes += 1
 
     def __call__(self, obs):
-        if self._lidar_from_robot:  # the first step: the robot says which LiDAR it carries
-            self._lidar_from_robot = False
-            self.lidar = getattr(obs, "lidar", None) or self.lidar
+        self.lidar = modelled_lidar(self._lidar_given, obs)  # the robot says which LiDAR it carries
         self._perceive(obs)
         pose_BR = relative_pose(self.bay_W, obs.pose)
         self.poses_BR.append(pose_BR)

@@ -13,10 +13,10 @@ from functools import cached_property
 
 import numpy as np
 
-from ._validate import finite_float, positive_float
+from ._validate import finite_float, instance_of, positive_float
 from .errors import ConfigError, unknown_name_error
 
-__all__ = ["Limits", "SPEC_MAX_LINEAR_MPS", "SPEC_MAX_ANGULAR_RADPS", "RobotSpec", "LidarSpec", "BURGER", "LDS01", "LDS02", "LIDARS", "lidar_named", "LAB_LIMITS", "SPEC_LIMITS"]
+__all__ = ["Limits", "SPEC_MAX_LINEAR_MPS", "SPEC_MAX_ANGULAR_RADPS", "RobotSpec", "LidarSpec", "BURGER", "LDS01", "LDS02", "LIDARS", "lidar_named", "given_lidar", "modelled_lidar", "LAB_LIMITS", "SPEC_LIMITS"]
 
 
 # the Burger's spec sheet (ROBOTIS e-Manual): the top speeds a Limits may ask for by default
@@ -244,6 +244,17 @@ def lidar_named(name) -> LidarSpec:
     if not (isinstance(key, str) and key in LIDARS):
         raise unknown_name_error("lidar", name, LIDARS)
     return LIDARS[key]
+
+def given_lidar(lidar) -> LidarSpec | None:
+    """A scan consumer's ``lidar=`` checked: a LidarSpec, or None for the robot's own (``modelled_lidar``)."""
+    return None if lidar is None else instance_of("lidar", lidar, LidarSpec, "turtlelab.LidarSpec")
+
+
+def modelled_lidar(given: LidarSpec | None, obs=None) -> LidarSpec:
+    """The LiDAR whose noise a scan consumer models: the one ``given``, else the one the robot
+    says it carries (``obs.lidar``), else the LDS-01."""
+    return given or getattr(obs, "lidar", None) or LDS01
+
 
 SPEC_LIMITS = BURGER.spec_limits
 """The Burger's spec-sheet limits: 0.22 m/s, 2.84 rad/s."""

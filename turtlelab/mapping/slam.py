@@ -27,7 +27,7 @@ import numpy as np
 from .._validate import instance_of, integer_at_least, nonnegative_float, pose_array, positive_float
 from ..frames import PoseHistory, compose, relative_pose, wrap_angle
 from ..readings import Scan
-from ..spec import LDS01, LidarSpec
+from ..spec import LidarSpec, given_lidar, modelled_lidar
 from .grid import OccupancyGrid
 from .icp import IcpResult, LineTarget, icp
 
@@ -101,8 +101,8 @@ class ScanMatchingSlam:
         self.min_matches = integer_at_least("min_matches", min_matches, 3)
         self.max_correction_m = nonnegative_float("max_correction_m", max_correction_m)
         self.max_correction_rad = nonnegative_float("max_correction_rad", max_correction_rad)
-        self._lidar_from_robot = lidar is None
-        self.lidar = LDS01 if lidar is None else instance_of("lidar", lidar, LidarSpec, "turtlelab.LidarSpec")
+        self._lidar_given = given_lidar(lidar)
+        self.lidar = modelled_lidar(self._lidar_given)
         self.map_sigma_m = positive_float("map_sigma_m", map_sigma_m)
         self.max_match_range_m = positive_float("max_match_range_m", max_match_range_m)
         self.normal_neighbours = integer_at_least("normal_neighbours", normal_neighbours, 3)
@@ -221,9 +221,7 @@ class ScanMatchingSlam:
     # ----- as the estimator of turtlelab.run ------------------------------------------------------
     def __call__(self, obs, sent=None) -> np.ndarray:
         """``run(..., estimator=slam)``: insert each new scan, return the pose estimate now."""
-        if self._lidar_from_robot:  # the first step: the robot says which LiDAR it carries
-            self._lidar_from_robot = False
-            self.lidar = getattr(obs, "lidar", None) or self.lidar
+        self.lidar = modelled_lidar(self._lidar_given, obs)  # the robot says which LiDAR it carries
         odometry = obs.odometry
         self.odometry_history.append(odometry.stamp_s, odometry.pose)
         scan = obs.scan
