@@ -63,7 +63,8 @@ def _vector(name: str, value: object, size: int, what: str) -> np.ndarray:
         vector = np.array(value, dtype=float).reshape(-1)
     except (TypeError, ValueError):
         vector = None
-    if vector is None or vector.shape != (size,) or not np.isfinite(vector).all():
+    # a few numbers: math.isfinite on each is several times cheaper than np.isfinite and all()
+    if vector is None or vector.shape != (size,) or not all(map(math.isfinite, vector.tolist())):
         # the message is built only on failure: formatting an array costs more than the check
         raise ConfigError(f"{name} must be {what} of {size} finite numbers, got {value!r}")
     return vector

@@ -95,7 +95,7 @@ def move_to(goal_W, pose_WR, gains: Gains = Gains(), limits: Limits = LAB_LIMITS
     instance_of("gains", gains, Gains, "turtlelab.Gains")
     instance_of("limits", limits, Limits, "turtlelab.Limits")
     # ^R p = R_z(theta)^T (^I p - ^I Q)
-    x_R, y_R = world_to_robot(goal, pose)
+    x_R, y_R = world_to_robot(goal, pose).tolist()
     distance = math.hypot(x_R, y_R)
     if distance < gains.tolerance_m:
         return MoveToCommand(0.0, 0.0, True, distance, 0.0, limits.half_track_m)

@@ -45,9 +45,13 @@ def test_arcs_are_integrate_poses_and_the_last_alone_is_the_last():
         n = int(rng.integers(1, 25))
         distances, turns = rng.uniform(-0.002, 0.002, n), rng.uniform(-0.03, 0.03, n)
         turns[rng.uniform(size=n) < 0.2] = 0.0  # straight steps: the sinc's 0 / 0
-        every = _arcs(start, distances.tolist(), turns.tolist())
+        every = _arcs(start, distances.tolist(), turns.tolist(), 1.0)  # v * 1.0 is v: these very arcs
         np.testing.assert_array_equal(bits(every), bits(integrate_poses(np.array(start), distances, turns)))
-        assert bits(_arcs(start, distances.tolist(), turns.tolist(), every=False)).tolist() == bits(every[-1]).tolist()
+        assert bits(_arcs(start, distances.tolist(), turns.tolist(), 1.0, every=False)).tolist() == bits(every[-1]).tolist()
+        h = 0.01  # the step's own products: arcs at speeds for h are integrate_poses of v h and w h
+        speeds, rates = (distances / h).tolist(), (turns / h).tolist()
+        expected = integrate_poses(np.array(start), np.array(speeds) * h, np.array(rates) * h)
+        np.testing.assert_array_equal(bits(_arcs(start, speeds, rates, h)), bits(expected))
 
 
 def best_hypothesis_as_it_was(points, hypotheses, size_m, gate_m):

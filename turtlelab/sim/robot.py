@@ -49,11 +49,12 @@ _BOUND_SLACK_M = 1e-9  # a remembered clearance bound must beat the margin by th
 _EPS = np.finfo(float).eps
 
 
-def _arcs(start, distances_m, turns_rad, *, every: bool = True):
+def _arcs(start, v_mps, w_radps, dt_s: float, *, every: bool = True):
     """The poses (x, y, theta) after each arc from ``start`` = (x, y, theta): ``kinematics.integrate_poses``;
     with ``every=False`` the last pose only.
 
-    Arc k has length ``distances_m[k]`` and turns by ``turns_rad[k]`` (lists of floats). For
+    Arc k is driven at ``v_mps[k]``, ``w_radps[k]`` (lists of floats) for ``dt_s``: its length is
+    d_k = v_k dt and it turns by dtheta_k = w_k dt (products taken here, as the caller's lists would). For
     the ten arcs of one ``sleep`` plain floats beat numpy's per-call cost; the operations are
     integrate_poses' own, in its order (the running sums are its cumsums, started at -0.0,
     which adds nothing, not even a sign), so the bits are too:
@@ -67,7 +68,8 @@ def _arcs(start, distances_m, turns_rad, *, every: bool = True):
     turned = dx = dy = -0.0
     poses = []
     after = theta
-    for d, turn in zip(distances_m, turns_rad):
+    for v, w in zip(v_mps, w_radps):
+        d, turn = v * dt_s, w * dt_s
         turned += turn
         after = theta + turned
         mid = (after - turn) + 0.5 * turn  # the arc's mean heading
@@ -267,12 +269,11 @@ class SimRobot(Robot):
             w_true.append((v_right - v_left) / two_track)
         # 3. the gyro reads w + bias + white noise (its own generator: drawn before the contact test, the same numbers)
         gyro_sigma = noise.gyro_noise_density_radps_rthz / math.sqrt(h)
-        gyro_noise = [0.0 + gyro_sigma * g for g in self._gyro_normals.take(n_steps)]
-        bias = self._gyro_bias_radps
+        gyro_normals = self._gyro_normals.take(n_steps)
 
-        poses = _arcs(self._pose_true.tolist(), [v * h for v in v_true], [w * h for w in w_true])
+        poses = _arcs(self._pose_true.tolist(), v_true, w_true, h)
         blocked_at = self._first_contact(poses, v_true, w_true, h)
-        self._clearance_moved(_sum([abs(v) for v in v_true]) * h)
+        self._clearance_moved(sum(map(abs, v_true)) * h)
         if blocked_at is not None:
             k, contact_pose = blocked_at
             contact = tuple(float(c) for c in contact_pose)
@@ -283,17 +284,17 @@ class SimRobot(Robot):
             self._in_contact = True
         else:
             self._in_contact = False
-        gyro = [(w + bias) + g for w, g in zip(w_true, gyro_noise)]
+        bias = self._gyro_bias_radps
+        gyro = [(w + bias) + (0.0 + gyro_sigma * g) for w, g in zip(w_true, gyro_normals)]
 
         # 4. odometry: encoder distance along the IMU heading
-        yaw_steps = [g * h for g in gyro]
-        odom = _arcs(self._pose_odom.tolist(), [v_enc * h] * n_steps, yaw_steps, every=False)  # its last pose is all anyone reads
+        odom = _arcs(self._pose_odom.tolist(), [v_enc] * n_steps, gyro, h, every=False)  # its last pose is all anyone reads
 
         self._t = t_start + dt_s
         self._pose_true = np.array(poses[-1])
         self._pose_odom = np.array(odom)
         self._gyro_radps = gyro[-1]
-        self._imu_yaw += _sum(yaw_steps)
+        self._imu_yaw += _sum([g * h for g in gyro])
         self._encoder_twist = (v_enc, (v_right_enc - v_left_enc) / (2.0 * self.spec.half_track_m))
 
         # the LiDAR: every revolution that ended in (t_start, t]; the latest one is the scan
@@ -349,9 +350,9 @@ class SimRobot(Robot):
         (``_sweep_step``).
         """
         radius = self.spec.bounding_radius_m
+        if not self._in_contact and self._clear_by_more_than(radius + h * (sum(map(abs, v_true)) + radius * sum(map(abs, w_true)))):
+            return None  # the sum of the d_k: no footprint point can reach anything
         reach_m = [abs(v) * h + radius * abs(w) * h for v, w in zip(v_true, w_true)]  # d_k [m]
-        if not self._in_contact and self._clear_by_more_than(radius + _sum(reach_m)):
-            return None
         reach, v_true, w_true = np.array(reach_m), np.asarray(v_true), np.asarray(w_true)
         ends = np.concatenate([self._pose_true[None, :], np.asarray(poses)])  # step k runs from ends[k] to ends[k + 1]
         margin = 0.5 * np.maximum(np.append(reach, 0.0), np.insert(reach, 0, 0.0))  # each end: half its steps' larger reach
