@@ -93,18 +93,23 @@ def distance_to_shapes_m(points, segments=None, circles=None) -> np.ndarray:
     points = _points("points", points)
     segments, circles = _segments(segments), _circles(circles)
     flat = points.reshape(-1, 2)
-    nearest = np.full(len(flat), np.inf)
     chunk = max(1, _PAIRS_PER_CHUNK // max(1, len(segments) + len(circles)))
+    if len(flat) <= chunk:  # one chunk (a single point, the simulator's clearance): no scratch array
+        return _nearest_shape(flat, segments, circles).reshape(points.shape[:-1])
+    nearest = np.empty(len(flat))
     for start in range(0, len(flat), chunk):
-        p = flat[start : start + chunk]
-        best = nearest[start : start + chunk]  # a view: updated in place
-        if len(segments):
-            np.minimum(best, _segment_distances(p, segments).min(axis=1), out=best)
-        if len(circles):
-            # d = | |p - c| - r |
-            rim = np.abs(np.hypot(p[:, 0:1] - circles[:, 0], p[:, 1:2] - circles[:, 1]) - circles[:, 2])
-            np.minimum(best, rim.min(axis=1), out=best)
+        nearest[start : start + chunk] = _nearest_shape(flat[start : start + chunk], segments, circles)
     return nearest.reshape(points.shape[:-1])
+
+
+def _nearest_shape(points: np.ndarray, segments: np.ndarray, circles: np.ndarray) -> np.ndarray:
+    """(n,) distance from each point (n, 2) to the nearest segment or circle rim, inf if none; already checked."""
+    nearest = _segment_distances(points, segments).min(axis=1) if len(segments) else np.full(len(points), np.inf)
+    if len(circles):
+        # d = | |p - c| - r |
+        rim = np.abs(np.hypot(points[:, 0:1] - circles[:, 0], points[:, 1:2] - circles[:, 1]) - circles[:, 2])
+        np.minimum(nearest, rim.min(axis=1), out=nearest)
+    return nearest
 
 
 def polyline_segments(vertices, *, closed: bool = False) -> np.ndarray:

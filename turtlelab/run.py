@@ -65,7 +65,8 @@ class Trace:
         self.events: list[Event] = []
 
     def record(self, t_s, command, sent, wheels, odometry_pose, true_pose, estimate) -> None:
-        self._rows.append((t_s, *command, *sent, *wheels, *odometry_pose, *true_pose, *estimate))
+        poses = _numbers(odometry_pose), _numbers(true_pose), _numbers(estimate)
+        self._rows.append((t_s, *command, *sent, *wheels, *poses[0], *poses[1], *poses[2]))
         self.__dict__.pop("_table", None)
 
     @property
@@ -122,6 +123,11 @@ class Trace:
         trace.events = [Event(e["stamp_s"], e["kind"], e["detail"]) for e in meta["events"]]
         trace.world_name = meta["world"]
         return trace
+
+
+def _numbers(pose):
+    """A pose's numbers, an array's as floats (unpacking an array makes a numpy scalar of each, at several times the cost)."""
+    return pose.tolist() if type(pose) is np.ndarray else pose
 
 
 def _jsonable(value):

@@ -101,33 +101,54 @@ def test_seeded_runs_repeat_bit_for_bit_with_the_first_broad_phase(scenario):
         assert any(kind == "collision" for _, kind, _ in events)  # the run did touch the box and the wall
 
 
-def test_the_bound_is_computed_afresh_when_it_falls_short(monkeypatch):
+def test_the_bound_is_asked_of_the_grid_then_computed_afresh_when_it_falls_short(monkeypatch):
     import turtlelab.sim.robot as sim_robot
 
-    calls = []
-    monkeypatch.setattr(sim_robot, "clearance_m", lambda world, p: calls.append(1) or clearance_m(world, p))
+    asked, computed = [], []
+    lower_bound_m = sim_robot._ClearanceGrid.lower_bound_m
+    monkeypatch.setattr(sim_robot._ClearanceGrid, "lower_bound_m", lambda grid, x, y: asked.append((x, y)) or lower_bound_m(grid, x, y))
+    monkeypatch.setattr(sim_robot, "clearance_m", lambda world, p: computed.append(1) or clearance_m(world, p))
     robot = SimRobot("parking", seed=1, noise=False)
+    margin_m = robot.spec.bounding_radius_m + 0.016  # a step of 0.1 s at 0.16 m/s, straight
     robot.place((1.5, 0.8, 0.0))  # open floor: 0.529 m from the circle, the nearest shape
     robot.drive(0.16, 0.0)
     robot.sleep(0.1)
-    assert len(calls) == 1
+    assert (len(asked), len(computed)) == (1, 0)  # the grid's bound (0.529 m less at most 3.5 cm) beats the margin
     robot.sleep(0.1)
-    assert len(calls) == 1  # 0.529 m - 0.016 m driven still beats the margin of about 0.165 m
+    assert (len(asked), len(computed)) == (1, 0)  # remembered, less the 0.016 m driven
     for _ in range(30):
         robot.sleep(0.1)
-    assert 1 < len(calls) < 31  # recomputed as the bound wore down, yet not on every step
-    before = len(calls)
+    assert 1 < len(asked) < 31 and 0 < len(computed) <= len(asked) - 1  # near the wall the grid falls short: computed afresh
+    before = len(asked), len(computed)
     robot.place((1.5, 0.8, 0.0))  # a jump: the bound is forgotten (and the robot stopped)
     robot.drive(0.16, 0.0)
     robot.sleep(0.1)
-    assert len(calls) == before + 1
-    # the bound is now c - 0.016 m; each step of 0.016 m lowers it by that much and it answers alone
-    # while it beats the margin of a step (bounding radius + 0.016 m): then it is computed afresh
-    bound_after = clearance_m(robot.world, (1.5, 0.8)) - 0.016 * np.arange(1, 100)
-    trusted = int(np.argmax(bound_after <= robot.spec.bounding_radius_m + 0.016))  # steps until it falls short
+    assert (len(asked), len(computed)) == (before[0] + 1, before[1])
+    # the bound is now the grid's b - 0.016 m; each step of 0.016 m lowers it by that much and it answers
+    # alone while it beats the margin: then the grid is asked again, at the new position
+    grid = robot._clearance_grid[1]
+    bound_after = lower_bound_m(grid, 1.5, 0.8) - 0.016 * np.arange(1, 100)
+    trusted = int(np.argmax(bound_after <= margin_m))  # steps until it falls short
     assert trusted >= 5  # the bound answers alone for several steps
     for _ in range(trusted):
         robot.sleep(0.1)
-    assert len(calls) == before + 1
+    assert len(asked) == before[0] + 1
     robot.sleep(0.1)
-    assert len(calls) == before + 2
+    assert len(asked) == before[0] + 2
+
+
+def test_the_grid_bounds_the_clearance_from_below_and_nearly():
+    from turtlelab.sim.robot import _ClearanceGrid
+    from turtlelab.world import load_world
+
+    for name in ["parking", "square"]:
+        world = load_world(name)
+        grid = _ClearanceGrid(world)
+        x_min, y_min, x_max, y_max = world.bounds
+        points = np.random.default_rng(0).uniform((x_min - 0.3, y_min - 0.3), (x_max + 0.3, y_max + 0.3), (2000, 2))
+        bounds = np.array([grid.lower_bound_m(x, y) for x, y in points.tolist()])
+        clearances = np.array([clearance_m(world, p) for p in points])
+        inside = np.isfinite(bounds)
+        assert inside.mean() > 0.5 and (bounds[~inside] == -np.inf).all()  # no bound off the grid
+        assert (bounds <= clearances).all()  # a lower bound everywhere
+        assert (clearances[inside] - bounds[inside] <= 2.0 * 0.05 / np.sqrt(2.0) + 1e-12).all()  # and within a cell's diagonal

@@ -35,6 +35,7 @@ from ..readings import Imu, Odometry
 from ..readings import Scan
 from ..spec import BURGER, LAB_LIMITS, LidarSpec, Limits, RobotSpec, lidar_named
 from ..footprint import clearance_m, footprint_clearance_m, footprints_touch
+from ..geometry import distance_to_shapes_m
 from .lidar import Revolution, RevolutionSource
 from .noise import SimNoise
 from .raycast import WorldRays
@@ -47,6 +48,8 @@ _BISECTION_STEPS = 16  # contact found to within 2^-16 of one internal step
 _SWEEP_TOLERANCE_M = 1e-4  # an arc this short (any point's travel) between free poses counts as free: overlap < 0.05 mm
 _BOUND_SLACK_M = 1e-9  # a remembered clearance bound must beat the margin by this much to be trusted
 _EPS = np.finfo(float).eps
+_GRID_CELL_M = 0.05  # the clearance grid's cells: a bound at most a half diagonal (3.5 cm) below the clearance
+_GRID_MAX_CELLS = 40_000  # larger worlds get larger cells (computing the grid stays a few milliseconds)
 
 
 def _arcs(start, v_mps, w_radps, dt_s: float, *, every: bool = True):
@@ -121,6 +124,34 @@ class _Normals:
         return self._values[start : self._next]
 
 
+class _ClearanceGrid:
+    """Lower bounds on the clearance of every point of a world, one per cell of a square grid.
+
+    The clearance (``footprint.clearance_m``) is a distance, so it changes no faster than the
+    point: every point of a cell with centre c and half diagonal r has a clearance of at least
+    clearance(c) - r. The grid covers the world's bounds; points outside it get -inf (no bound).
+    Computed once per world, in one call for all centres.
+    """
+
+    def __init__(self, world: World):
+        x_min, y_min, x_max, y_max = world.bounds
+        cell_m = max(_GRID_CELL_M, math.sqrt((x_max - x_min) * (y_max - y_min) / _GRID_MAX_CELLS))
+        self._x_min, self._y_min, self._cell_m = x_min, y_min, cell_m
+        self._nx, self._ny = math.floor((x_max - x_min) / cell_m) + 1, math.floor((y_max - y_min) / cell_m) + 1
+        centres_x = x_min + (np.arange(self._nx) + 0.5) * cell_m
+        centres_y = y_min + (np.arange(self._ny) + 0.5) * cell_m
+        centres = np.stack(np.meshgrid(centres_x, centres_y), axis=-1)  # (ny, nx, 2)
+        half_diagonal_m = cell_m / math.sqrt(2.0)
+        self._rows = (distance_to_shapes_m(centres, world.segments, world.circle_array) - half_diagonal_m).tolist()
+
+    def lower_bound_m(self, x: float, y: float) -> float:
+        """A lower bound [m] on the clearance of the point (x, y), -inf outside the grid."""
+        i, j = math.floor((x - self._x_min) / self._cell_m), math.floor((y - self._y_min) / self._cell_m)
+        if 0 <= i < self._nx and 0 <= j < self._ny:
+            return self._rows[j][i]
+        return -math.inf
+
+
 class SimRobot(Robot):
     """A simulated Burger in ``world``.
 
@@ -149,6 +180,7 @@ class SimRobot(Robot):
         self.spec: RobotSpec = BURGER
         self.lidar: LidarSpec = lidar_named(lidar)
         self._start = self._resolve_start(start)
+        self._clearance_grid = None  # (world, its _ClearanceGrid), made when the broad phase first needs it
         self.reset(seed=seed)
 
     # ----- simulator extras ----------------------------------------------------------------
@@ -214,7 +246,7 @@ class SimRobot(Robot):
 
     def odometry(self) -> Odometry:
         self._check_open()
-        return Odometry(self._t, self._pose_odom.copy(), *self._encoder_twist)
+        return Odometry(self._t, self._pose_odom, *self._encoder_twist)  # Odometry keeps a copy of its own
 
     def imu(self) -> Imu:
         self._check_open()
@@ -407,11 +439,19 @@ class SimRobot(Robot):
         The clearance is a distance, so it changes no faster than the position: after the
         robot drove arcs of total length s, it is at least the last computed value minus s
         (``_clearance_moved``). When that bound beats the margin, the answer is True without
-        looking; otherwise the clearance is computed afresh, and the answer is exactly the
-        one the fresh value gives.
+        looking; otherwise the world's clearance grid is asked for a bound, and when that falls
+        short too, the clearance is computed afresh: the answer is exactly the one the fresh
+        value gives.
         """
         known = self._clearance_known
         if known is not None and known[0] is self.world and known[1] > margin_m + _BOUND_SLACK_M:
+            return True
+        if self._clearance_grid is None or self._clearance_grid[0] is not self.world:
+            self._clearance_grid = (self.world, _ClearanceGrid(self.world))
+        x, y = self._pose_true[:2].tolist()
+        bound = self._clearance_grid[1].lower_bound_m(x, y)
+        if bound > margin_m + _BOUND_SLACK_M:
+            self._clearance_known = (self.world, bound)
             return True
         clearance = clearance_m(self.world, self._pose_true[:2])
         self._clearance_known = (self.world, clearance)
