@@ -305,7 +305,7 @@ class SimRobot(Robot):
 
         poses = _arcs(self._pose_true.tolist(), v_true, w_true, h)
         blocked_at = self._first_contact(poses, v_true, w_true, h)
-        self._clearance_moved(sum(map(abs, v_true)) * h)
+        self._clearance_moved(sum(map(abs, v_true)) * h, self._reach_m(v_true, w_true, h))
         if blocked_at is not None:
             k, contact_pose = blocked_at
             contact = tuple(float(c) for c in contact_pose)
@@ -361,6 +361,7 @@ class SimRobot(Robot):
         self._command = (0.0, 0.0)
         self._scan_pose, self._scan_stamp, self._scan = pose.copy(), self._t, None
         self._clearance_known = None  # (world, lower bound [m] on the clearance of the true position)
+        self._footprint_gap_known = None  # (world, lower bound [m] on the footprint's gap at the true pose)
         self._ranges_cache = None  # (world, its WorldRays, beam angles, last pose cast, its ranges)
         self._in_contact = False  # placed on free floor: the next contact is a new collision
 
@@ -373,7 +374,9 @@ class SimRobot(Robot):
         10 ms steps, so no speed carries the footprint through a wall.
 
         Broad phase: no footprint point moves further than |v| h + R |w| h in a step (R the
-        footprint's bounding radius), so with more clearance than that, nothing is checked.
+        footprint's bounding radius), so with more clearance than that, nothing is checked;
+        nor when the footprint's own gap to the world (``footprint_clearance_m``) is larger than
+        the sum of those steps.
 
         Swept phase: any pose on the arc of step k is within d_k / 2 of one of its ends
         (d_k = |v_k| h + R |w_k| h), so when the footprint at both ends, grown by d_k / 2
@@ -382,8 +385,10 @@ class SimRobot(Robot):
         (``_sweep_step``).
         """
         radius = self.spec.bounding_radius_m
-        if not self._in_contact and self._clear_by_more_than(radius + h * (sum(map(abs, v_true)) + radius * sum(map(abs, w_true)))):
-            return None  # the sum of the d_k: no footprint point can reach anything
+        if not self._in_contact:
+            reach_m = self._reach_m(v_true, w_true, h)  # the sum of the d_k: no footprint point moves further
+            if self._clear_by_more_than(radius + reach_m) or self._footprint_clear_by_more_than(reach_m):
+                return None
         reach_m = [abs(v) * h + radius * abs(w) * h for v, w in zip(v_true, w_true)]  # d_k [m]
         reach, v_true, w_true = np.array(reach_m), np.asarray(v_true), np.asarray(w_true)
         ends = np.concatenate([self._pose_true[None, :], np.asarray(poses)])  # step k runs from ends[k] to ends[k + 1]
@@ -457,11 +462,34 @@ class SimRobot(Robot):
         self._clearance_known = (self.world, clearance)
         return clearance > margin_m
 
-    def _clearance_moved(self, distance_m: float) -> None:
-        """The true position moved along arcs of total length ``distance_m``: lower the bound."""
+    def _footprint_clear_by_more_than(self, reach_m: float) -> bool:
+        """``footprint_clearance_m(world, true pose) > reach_m``, computed only when a remembered bound falls short.
+
+        As with the clearance (``_clear_by_more_than``): the footprint's gap changes no faster
+        than its points move, so after steps that moved no point further than their reach s
+        in total, it is at least the last computed gap minus s (``_clearance_moved``).
+        """
+        known = self._footprint_gap_known
+        if known is not None and known[0] is self.world and known[1] > reach_m + _BOUND_SLACK_M:
+            return True
+        gap_m = footprint_clearance_m(self.world, self._pose_true, self.spec)
+        self._footprint_gap_known = (self.world, gap_m)
+        return gap_m > reach_m
+
+    def _reach_m(self, v_true, w_true, h: float) -> float:
+        """How far any footprint point can move in the steps at speeds ``v_true``, ``w_true`` (floats) of ``h`` each:
+        sum_k (|v_k| + R |w_k|) h, R the footprint's bounding radius [m]."""
+        return h * (sum(map(abs, v_true)) + self.spec.bounding_radius_m * sum(map(abs, w_true)))
+
+    def _clearance_moved(self, distance_m: float, reach_m: float) -> None:
+        """The true position moved along arcs of total length ``distance_m`` and no footprint point
+        further than ``reach_m``: lower the bounds."""
         if self._clearance_known is not None:
             world, bound = self._clearance_known
             self._clearance_known = (world, bound - distance_m)
+        if self._footprint_gap_known is not None:
+            world, bound = self._footprint_gap_known
+            self._footprint_gap_known = (world, bound - reach_m)
 
     def _true_ranges(self, pose: np.ndarray, revolution: Revolution) -> np.ndarray:
         """The exact range [m] of every beam of ``revolution`` from ``pose`` (+inf: no hit), cast again only when the pose, beams or world changed.
