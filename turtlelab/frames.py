@@ -56,14 +56,13 @@ def world_to_robot(points_W, pose_WR) -> np.ndarray:
     ``points_W`` is (2,) or (n, 2); the result has the same shape.
     """
     d = np.asarray(points_W, dtype=float)
+    x, y, theta = np.asarray(pose_WR, dtype=float).tolist()  # plain floats: numpy's scalars cost more than the products
+    c, s = math.cos(theta), math.sin(theta)
     if d.shape == (2,):  # one point: the same products in plain floats, without numpy's per-call cost
-        (p_x, p_y), (x, y, theta) = d.tolist(), np.asarray(pose_WR, dtype=float).tolist()
-        c, s = math.cos(theta), math.sin(theta)
+        p_x, p_y = d.tolist()
         d_x, d_y = p_x - x, p_y - y
         return np.array([c * d_x + s * d_y, -s * d_x + c * d_y])
-    x, y, theta = pose_WR
     d = d - (x, y)
-    c, s = np.cos(theta), np.sin(theta)
     # row-vector form of R^T d:  [c*dx + s*dy, -s*dx + c*dy]
     return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
 
@@ -71,12 +70,11 @@ def world_to_robot(points_W, pose_WR) -> np.ndarray:
 def robot_to_world(points_R, pose_WR) -> np.ndarray:
     """Points from the robot frame into the world frame:  p_W = R_z(theta) p_R + t_W."""
     p = np.asarray(points_R, dtype=float)
+    x, y, theta = np.asarray(pose_WR, dtype=float).tolist()  # plain floats: numpy's scalars cost more than the products
+    c, s = math.cos(theta), math.sin(theta)
     if p.shape == (2,):  # one point: the same products in plain floats, without numpy's per-call cost
-        (p_x, p_y), (x, y, theta) = p.tolist(), np.asarray(pose_WR, dtype=float).tolist()
-        c, s = math.cos(theta), math.sin(theta)
+        p_x, p_y = p.tolist()
         return np.array([c * p_x - s * p_y + x, s * p_x + c * p_y + y])
-    x, y, theta = pose_WR
-    c, s = np.cos(theta), np.sin(theta)
     return np.stack([c * p[..., 0] - s * p[..., 1] + x, s * p[..., 0] + c * p[..., 1] + y], axis=-1)
 
 

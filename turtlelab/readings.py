@@ -10,6 +10,7 @@ Invalid returns arrive differently per driver (LDS-01: 0.0, LDS-02: NaN, Gazebo:
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -115,7 +116,7 @@ class Scan:
     @property
     def angles_rad(self) -> np.ndarray:
         """(n,) beam angles in the sensor frame [rad]."""
-        return self.angle_min_rad + self.angle_increment_rad * np.arange(self.ranges_m.size)
+        return _beam_angles_rad(self.angle_min_rad, self.angle_increment_rad, self.ranges_m.size)
 
     @property
     def valid(self) -> np.ndarray:
@@ -127,8 +128,9 @@ class Scan:
     def points_sensor(self) -> np.ndarray:
         """(k, 2) valid returns as points in the sensor frame [m]."""
         ok = self.valid
-        r, a = self.ranges_m[ok], self.angles_rad[ok]
-        return np.column_stack([r * np.cos(a), r * np.sin(a)])
+        cos_a, sin_a = _beam_directions(self.angle_min_rad, self.angle_increment_rad, self.ranges_m.size)
+        r = self.ranges_m[ok]
+        return np.column_stack([r * cos_a[ok], r * sin_a[ok]])
 
     def points_robot(self) -> np.ndarray:
         """(k, 2) valid returns in the robot frame [m] (sensor points shifted by the mount offset)."""
@@ -137,3 +139,18 @@ class Scan:
     def points_world(self, pose_WR) -> np.ndarray:
         """(k, 2) valid returns in the world frame, seen from the robot pose ``pose_WR`` [m]."""
         return robot_to_world(self.points_robot(), pose_WR)
+
+
+def _beam_angles_rad(angle_min_rad: float, angle_increment_rad: float, n_beams: int) -> np.ndarray:
+    """(n,) angle_min + i increment [rad], i = 0 .. n - 1."""
+    return angle_min_rad + angle_increment_rad * np.arange(n_beams)
+
+
+@functools.lru_cache(maxsize=16)
+def _beam_directions(angle_min_rad: float, angle_increment_rad: float, n_beams: int) -> tuple[np.ndarray, np.ndarray]:
+    """cos and sin of the beam angles (read-only): computed once for all the scans of a steady LiDAR."""
+    angles = _beam_angles_rad(angle_min_rad, angle_increment_rad, n_beams)
+    cos_a, sin_a = np.cos(angles), np.sin(angles)
+    cos_a.setflags(write=False)
+    sin_a.setflags(write=False)
+    return cos_a, sin_a

@@ -362,7 +362,7 @@ class SimRobot(Robot):
         self._scan_pose, self._scan_stamp, self._scan = pose.copy(), self._t, None
         self._clearance_known = None  # (world, lower bound [m] on the clearance of the true position)
         self._footprint_gap_known = None  # (world, lower bound [m] on the footprint's gap at the true pose)
-        self._ranges_cache = None  # (world, its WorldRays, beam angles, last pose cast, its ranges)
+        self._ranges_cache = None  # (world, its WorldRays, beam angles, last pose cast (a list), its ranges)
         self._in_contact = False  # placed on free floor: the next contact is a new collision
 
     def _first_contact(self, poses, v_true, w_true, h):
@@ -505,16 +505,13 @@ class SimRobot(Robot):
         if beams is None or beams[0] != revolution[:3]:
             beams, last_pose = (revolution[:3], revolution.beam_angles_rad), None
         beam_angles_rad = beams[1]
-        if last_pose is not None and np.array_equal(last_pose, pose):
+        pose_WR = pose.tolist()
+        if last_pose == pose_WR:
             return last_ranges
-        # the sensor's origin in the world (frames.robot_to_world, one point)
-        x, y, theta = pose
-        c, s = np.cos(theta), np.sin(theta)
-        offset_x, offset_y = self.spec.lidar_offset_R
-        origin = (c * offset_x - s * offset_y + x, s * offset_x + c * offset_y + y)
-        true_m = rays(origin, theta + beam_angles_rad)
+        origin_W = robot_to_world(self.spec.lidar_offset_R, pose_WR)  # the sensor's origin in the world
+        true_m = rays(origin_W, pose_WR[2] + beam_angles_rad)
         true_m.setflags(write=False)
-        self._ranges_cache = (world, rays, beams, pose.copy(), true_m)
+        self._ranges_cache = (world, rays, beams, pose_WR, true_m)
         return true_m
 
     def _cast_scan(self, pose: np.ndarray, stamp_s: float) -> Scan:
