@@ -158,3 +158,35 @@ def test_bay_parker_places_a_scan_at_the_pose_it_was_taken_from():
     assert len(parker.fixes.history) == 1
     np.testing.assert_allclose(parker.fixes.history[0][1], bay.pose, atol=2e-3)
     np.testing.assert_allclose(parker.odometry_history.at(0.05), piecewise_oracle([0.0, 0.1], [pose_then, pose_now], 0.05), atol=1e-12)
+
+
+def test_a_pose_history_reads_interpolate_poses_bits():
+    # its reading between two poses is plain floats: interpolate_pose's very operations, so its bits
+    rng = np.random.default_rng(0)
+    for trial in range(300):
+        n = int(rng.integers(2, 6))
+        times = np.sort(rng.uniform(0.0, 1.0, n))
+        if trial % 7 == 0:
+            times[1] = times[0]  # two poses at one time: the later one counts
+        poses = np.column_stack([rng.uniform(-2.0, 2.0, (n, 2)), rng.uniform(-np.pi, np.pi, n)])
+        history = PoseHistory(maxlen=8)
+        for t, p in zip(times, poses):
+            history.append(t, p)
+        for t in [*rng.uniform(-0.2, 1.2, 5), *times]:
+            i = int(np.searchsorted(times, t, side="right"))
+            expected = poses[-1] if i == n else interpolate_pose(times[max(i - 1, 0) : i + 1], poses[max(i - 1, 0) : i + 1], t)
+            assert history.at(float(t)).view(np.uint64).tolist() == np.asarray(expected).view(np.uint64).tolist()
+
+
+def test_a_pose_history_refuses_what_it_could_not_interpolate():
+    history = PoseHistory(maxlen=4)
+    history.append(1.0, (0.0, 0.0, 0.0))
+    with pytest.raises(ConfigError, match=r"t_s must be finite and not before the last pose's 1.0 s, got 0.5"):
+        history.append(0.5, (0.0, 0.0, 0.0))
+    with pytest.raises(ConfigError, match=r"t_s must be finite .* got nan"):
+        history.append(math.nan, (0.0, 0.0, 0.0))
+    with pytest.raises(ConfigError, match=r"pose_WR must be a pose \[x, y, theta\] of 3 finite numbers, got \(0.0, nan, 0.0\)"):
+        history.append(2.0, (0.0, math.nan, 0.0))
+    with pytest.raises(ConfigError, match=r"pose_WR must be a pose"):
+        history.append(2.0, (0.0, 0.0))
+    assert len(history) == 1 and history.newest_s == 1.0

@@ -146,8 +146,19 @@ class PoseHistory:
 
     def append(self, t_s: float, pose_WR) -> None:
         """Record ``pose_WR`` [x, y, theta] at time ``t_s`` [s] (times must not decrease)."""
-        self._times_s.append(float(t_s))
-        self._poses_WR.append(np.array(pose_WR, dtype=float))
+        t_s = float(t_s)
+        pose = np.array(pose_WR, dtype=float).reshape(-1)
+        if not math.isfinite(t_s) or (self._times_s and t_s < self._times_s[-1]):
+            raise ConfigError(f"t_s must be finite and not before the last pose's {self.newest_s!r} s, got {t_s!r}")
+        if pose.shape != (3,) or not all(map(math.isfinite, pose.tolist())):
+            raise ConfigError(f"pose_WR must be a pose [x, y, theta] of 3 finite numbers, got {pose_WR!r}")
+        self._times_s.append(t_s)
+        self._poses_WR.append(pose)
+
+    @property
+    def newest_s(self) -> float:
+        """Time of the newest pose kept [s] (-inf while empty)."""
+        return self._times_s[-1] if self._times_s else -math.inf
 
     def __len__(self) -> int:
         return len(self._times_s)
@@ -164,5 +175,14 @@ class PoseHistory:
         i = bisect_right(self._times_s, t_s)  # the first pose after t_s
         if i == len(self._times_s):
             return self._poses_WR[-1].copy()  # at or after the newest pose
-        lo, hi = max(i - 1, 0), i + 1
-        return interpolate_pose([self._times_s[k] for k in range(lo, hi)], [self._poses_WR[k] for k in range(lo, hi)], t_s)
+        if i == 0:
+            return self._poses_WR[0].copy()  # before the oldest pose
+        return _interpolate_two(self._times_s[i - 1], self._poses_WR[i - 1], self._times_s[i], self._poses_WR[i], t_s)
+
+
+def _interpolate_two(t0_s: float, pose0_WR: np.ndarray, t1_s: float, pose1_WR: np.ndarray, t_s: float) -> np.ndarray:
+    """``interpolate_pose`` between two checked samples at one time, in plain floats: its operations, so its bits."""
+    (x0, y0, theta0), (x1, y1, theta1) = pose0_WR.tolist(), pose1_WR.tolist()
+    span = t1_s - t0_s
+    f = min(max((t_s - t0_s) / span, 0.0), 1.0) if span > 0.0 else 1.0
+    return np.array([x0 + f * (x1 - x0), y0 + f * (y1 - y0), wrap_angle(theta0 + f * wrap_angle(theta1 - theta0))])
