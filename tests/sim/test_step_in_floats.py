@@ -13,7 +13,8 @@ import pytest
 
 from turtlelab.bay import _best_hypothesis, _hypotheses, _nearest_wall, _scores, _to_bay, _well_inside
 from turtlelab.kinematics import integrate_poses
-from turtlelab.sim.robot import _arcs, _Normals, _sum
+from turtlelab.sim import SimRobot
+from turtlelab.sim.robot import _GYRO_OWED_MAX, _arcs, _Normals, _sum
 
 
 def bits(values) -> np.ndarray:
@@ -52,6 +53,19 @@ def test_arcs_are_integrate_poses_and_the_last_alone_is_the_last():
         speeds, rates = (distances / h).tolist(), (turns / h).tolist()
         expected = integrate_poses(np.array(start), np.array(speeds) * h, np.array(rates) * h)
         np.testing.assert_array_equal(bits(_arcs(start, speeds, rates, h)), bits(expected))
+
+
+def test_the_imu_yaw_read_late_is_the_yaw_read_every_step():
+    # the gyro's steps are added to the IMU's yaw when it is read: read every sleep or once after
+    # more sleeps than wait at most, the yaw is the same sum, bit for bit
+    every, late = SimRobot("parking", seed=3), SimRobot("parking", seed=3)
+    yaws = []
+    for k in range(_GYRO_OWED_MAX + 7):
+        for robot in (every, late):
+            robot.drive(0.0, 0.3 * np.sin(0.01 * k))  # turning in place, both ways
+            robot.sleep(0.1)
+        yaws.append(every.imu().yaw_rad)
+    assert late.imu().yaw_rad == yaws[-1] and len(set(yaws)) > 100
 
 
 def best_hypothesis_as_it_was(points, hypotheses, size_m, gate_m):

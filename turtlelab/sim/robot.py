@@ -49,6 +49,7 @@ _SWEEP_TOLERANCE_M = 1e-4  # an arc this short (any point's travel) between free
 _BOUND_SLACK_M = 1e-9  # a remembered clearance bound must beat the margin by this much to be trusted
 _EPS = np.finfo(float).eps
 _GRID_CELL_M = 0.05  # the clearance grid's cells: a bound at most a half diagonal (3.5 cm) below the clearance
+_GYRO_OWED_MAX = 1000  # sleeps whose gyro readings wait to be added to the IMU's yaw, at most
 _GRID_MAX_CELLS = 40_000  # larger worlds get larger cells (computing the grid stays a few milliseconds)
 
 
@@ -251,7 +252,7 @@ class SimRobot(Robot):
     def imu(self) -> Imu:
         self._check_open()
         # the gyro's sample of the last internal step: reading it draws nothing, changes nothing
-        return Imu(self._t, wrap_angle(self._imu_yaw), self._gyro_radps)
+        return Imu(self._t, wrap_angle(self._settled_imu_yaw()), self._gyro_radps)
 
     def scan(self) -> Scan:
         self._check_open()
@@ -326,7 +327,9 @@ class SimRobot(Robot):
         self._pose_true = np.array(poses[-1])
         self._pose_odom = np.array(odom)
         self._gyro_radps = gyro[-1]
-        self._imu_yaw += _sum([g * h for g in gyro])
+        self._gyro_owed.append((gyro, h))  # added to the IMU's yaw when it is read
+        if len(self._gyro_owed) >= _GYRO_OWED_MAX:
+            self._settled_imu_yaw()
         self._encoder_twist = (v_enc, (v_right_enc - v_left_enc) / (2.0 * self.spec.half_track_m))
 
         # the LiDAR: every revolution that ended in (t_start, t]; the latest one is the scan
@@ -356,6 +359,7 @@ class SimRobot(Robot):
         self._pose_true = pose.copy()
         self._pose_odom = pose.copy()
         self._imu_yaw = float(pose[2])
+        self._gyro_owed = []  # (each step's gyro readings [rad/s], the step [s]) not yet in the IMU's yaw
         self._gyro_radps = self._gyro_bias_radps  # standing still, the gyro reads its bias
         self._encoder_twist = (0.0, 0.0)
         self._command = (0.0, 0.0)
@@ -437,6 +441,14 @@ class SimRobot(Robot):
             return found
 
         return first_contact(0.0, gap_start_m, 1.0, gap_end_m, 0)
+
+    def _settled_imu_yaw(self) -> float:
+        """The IMU's yaw [rad], the integral of the gyro: each sleep adds sum(g_k h) of its steps (numpy's
+        pairwise sum, ``_sum``), in turn; added up when read, as a run that never reads it need not."""
+        for gyro, h in self._gyro_owed:
+            self._imu_yaw += _sum([g * h for g in gyro])
+        self._gyro_owed.clear()
+        return self._imu_yaw
 
     def _clear_by_more_than(self, margin_m: float) -> bool:
         """``clearance_m(world, true position) > margin_m``, computed only when a remembered bound falls short.
