@@ -103,10 +103,11 @@ def test_seeded_runs_repeat_bit_for_bit_with_the_first_broad_phase(scenario):
 
 def test_the_bound_is_asked_of_the_grid_then_computed_afresh_when_it_falls_short(monkeypatch):
     import turtlelab.sim.robot as sim_robot
+    from turtlelab.sim.robot import _ClearanceGrid
 
     asked, computed = [], []
-    lower_bound_m = sim_robot._ClearanceGrid.lower_bound_m
-    monkeypatch.setattr(sim_robot._ClearanceGrid, "lower_bound_m", lambda grid, x, y: asked.append((x, y)) or lower_bound_m(grid, x, y))
+    lower_bound_m = _ClearanceGrid.lower_bound_m
+    monkeypatch.setattr(_ClearanceGrid, "lower_bound_m", lambda grid, x, y: asked.append((x, y)) or lower_bound_m(grid, x, y))
     monkeypatch.setattr(sim_robot, "clearance_m", lambda world, p: computed.append(1) or clearance_m(world, p))
     robot = SimRobot("parking", seed=1, noise=False)
     margin_m = robot.spec.bounding_radius_m + 0.016  # a step of 0.1 s at 0.16 m/s, straight
@@ -126,8 +127,7 @@ def test_the_bound_is_asked_of_the_grid_then_computed_afresh_when_it_falls_short
     assert (len(asked), len(computed)) == (before[0] + 1, before[1])
     # the bound is now the grid's b - 0.016 m; each step of 0.016 m lowers it by that much and it answers
     # alone while it beats the margin: then the grid is asked again, at the new position
-    grid = robot._clearance_grid[1]
-    bound_after = lower_bound_m(grid, 1.5, 0.8) - 0.016 * np.arange(1, 100)
+    bound_after = lower_bound_m(_ClearanceGrid(robot.world), 1.5, 0.8) - 0.016 * np.arange(1, 100)  # the robot's grid: the same numbers
     trusted = int(np.argmax(bound_after <= margin_m))  # steps until it falls short
     assert trusted >= 5  # the bound answers alone for several steps
     for _ in range(trusted):
