@@ -63,8 +63,11 @@ def world_to_robot(points_W, pose_WR) -> np.ndarray:
         d_x, d_y = p_x - x, p_y - y
         return np.array([c * d_x + s * d_y, -s * d_x + c * d_y])
     d = d - (x, y)
-    # row-vector form of R^T d:  [c*dx + s*dy, -s*dx + c*dy]
-    return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
+    # row-vector form of R^T d:  [c*dx + s*dy, -s*dx + c*dy], written into one array (np.stack's own checks cost more)
+    p_R = np.empty((*d.shape[:-1], 2))
+    p_R[..., 0] = c * d[..., 0] + s * d[..., 1]
+    p_R[..., 1] = -s * d[..., 0] + c * d[..., 1]
+    return p_R
 
 
 def robot_to_world(points_R, pose_WR) -> np.ndarray:
@@ -75,7 +78,10 @@ def robot_to_world(points_R, pose_WR) -> np.ndarray:
     if p.shape == (2,):  # one point: the same products in plain floats, without numpy's per-call cost
         p_x, p_y = p.tolist()
         return np.array([c * p_x - s * p_y + x, s * p_x + c * p_y + y])
-    return np.stack([c * p[..., 0] - s * p[..., 1] + x, s * p[..., 0] + c * p[..., 1] + y], axis=-1)
+    p_W = np.empty((*p.shape[:-1], 2))  # written column by column (np.stack's own checks cost more)
+    p_W[..., 0] = c * p[..., 0] - s * p[..., 1] + x
+    p_W[..., 1] = s * p[..., 0] + c * p[..., 1] + y
+    return p_W
 
 
 def compose(pose_AB, pose_BC) -> np.ndarray:
