@@ -50,7 +50,7 @@ _BOUND_SLACK_M = 1e-9  # a remembered clearance bound must beat the margin by th
 _EPS = np.finfo(float).eps
 _GRID_CELL_M = 0.05  # the clearance grid's cells: a bound at most a half diagonal (3.5 cm) below the clearance
 _GYRO_OWED_MAX = 1000  # sleeps whose gyro readings wait to be added to the IMU's yaw, at most
-_GRID_MAX_CELLS = 40_000  # larger worlds get larger cells (computing the grid stays a few milliseconds)
+_GRID_MAX_PAIRS = 200_000  # cells x shapes at most: larger or busier worlds get larger cells (the grid takes milliseconds)
 
 
 def _arcs(start, v_mps, w_radps, dt_s: float, *, every: bool = True):
@@ -136,7 +136,8 @@ class _ClearanceGrid:
 
     def __init__(self, world: World):
         x_min, y_min, x_max, y_max = world.bounds
-        cell_m = max(_GRID_CELL_M, math.sqrt((x_max - x_min) * (y_max - y_min) / _GRID_MAX_CELLS))
+        n_shapes = max(1, len(world.segments) + len(world.circle_array))
+        cell_m = max(_GRID_CELL_M, math.sqrt((x_max - x_min) * (y_max - y_min) * n_shapes / _GRID_MAX_PAIRS))
         self._x_min, self._y_min, self._cell_m = x_min, y_min, cell_m
         self._nx, self._ny = math.floor((x_max - x_min) / cell_m) + 1, math.floor((y_max - y_min) / cell_m) + 1
         centres_x = x_min + (np.arange(self._nx) + 0.5) * cell_m
