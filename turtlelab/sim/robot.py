@@ -49,8 +49,8 @@ _SWEEP_TOLERANCE_M = 1e-4  # an arc this short (any point's travel) between free
 _BOUND_SLACK_M = 1e-9  # a remembered clearance bound must beat the margin by this much to be trusted
 _EPS = np.finfo(float).eps
 _GRID_CELL_M = 0.05  # the clearance grid's cells: a bound at most a half diagonal (3.5 cm) below the clearance
-_GYRO_OWED_MAX = 1000  # sleeps whose gyro readings wait to be added to the IMU's yaw, at most
 _GRID_MAX_PAIRS = 200_000  # cells x shapes at most: larger or busier worlds get larger cells (the grid takes milliseconds)
+_GYRO_OWED_MAX = 1000  # sleeps whose gyro readings wait to be added to the IMU's yaw, at most
 
 
 def _arcs(start, v_mps, w_radps, dt_s: float, *, every: bool = True):
@@ -360,7 +360,7 @@ class SimRobot(Robot):
         self._pose_true = pose.copy()
         self._pose_odom = pose.copy()
         self._imu_yaw = float(pose[2])
-        self._gyro_owed = []  # (each step's gyro readings [rad/s], the step [s]) not yet in the IMU's yaw
+        self._gyro_owed = []  # (a sleep's gyro readings [rad/s], its internal step [s]) not yet in the IMU's yaw
         self._gyro_radps = self._gyro_bias_radps  # standing still, the gyro reads its bias
         self._encoder_twist = (0.0, 0.0)
         self._command = (0.0, 0.0)
