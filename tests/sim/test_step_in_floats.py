@@ -13,7 +13,8 @@ import pytest
 
 from turtlelab.bay import _best_hypothesis, _hypotheses, _nearest_wall, _scores, _to_bay, _well_inside
 from turtlelab.kinematics import integrate_poses
-from turtlelab.sim.robot import _arcs, _Normals, _sum
+from turtlelab.sim import SimRobot
+from turtlelab.sim.robot import _GYRO_OWED_MAX, _arcs, _Normals, _sum
 
 
 def bits(values) -> np.ndarray:
@@ -45,9 +46,26 @@ def test_arcs_are_integrate_poses_and_the_last_alone_is_the_last():
         n = int(rng.integers(1, 25))
         distances, turns = rng.uniform(-0.002, 0.002, n), rng.uniform(-0.03, 0.03, n)
         turns[rng.uniform(size=n) < 0.2] = 0.0  # straight steps: the sinc's 0 / 0
-        every = _arcs(start, distances.tolist(), turns.tolist())
+        every = _arcs(start, distances.tolist(), turns.tolist(), 1.0)  # v * 1.0 is v: these very arcs
         np.testing.assert_array_equal(bits(every), bits(integrate_poses(np.array(start), distances, turns)))
-        assert bits(_arcs(start, distances.tolist(), turns.tolist(), every=False)).tolist() == bits(every[-1]).tolist()
+        assert bits(_arcs(start, distances.tolist(), turns.tolist(), 1.0, every=False)).tolist() == bits(every[-1]).tolist()
+        h = 0.01  # the step's own products: arcs at speeds for h are integrate_poses of v h and w h
+        speeds, rates = (distances / h).tolist(), (turns / h).tolist()
+        expected = integrate_poses(np.array(start), np.array(speeds) * h, np.array(rates) * h)
+        np.testing.assert_array_equal(bits(_arcs(start, speeds, rates, h)), bits(expected))
+
+
+def test_the_imu_yaw_read_late_is_the_yaw_read_every_step():
+    # the gyro's steps are added to the IMU's yaw when it is read: read every sleep or once after
+    # more sleeps than wait at most, the yaw is the same sum, bit for bit
+    every, late = SimRobot("parking", seed=3), SimRobot("parking", seed=3)
+    yaws = []
+    for k in range(_GYRO_OWED_MAX + 7):
+        for robot in (every, late):
+            robot.drive(0.0, 0.3 * np.sin(0.01 * k))  # turning in place, both ways
+            robot.sleep(0.1)
+        yaws.append(every.imu().yaw_rad)
+    assert late.imu().yaw_rad == yaws[-1] and len(set(yaws)) > 100
 
 
 def best_hypothesis_as_it_was(points, hypotheses, size_m, gate_m):

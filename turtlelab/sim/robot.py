@@ -35,6 +35,7 @@ from ..readings import Imu, Odometry
 from ..readings import Scan
 from ..spec import BURGER, LAB_LIMITS, LidarSpec, Limits, RobotSpec, lidar_named
 from ..footprint import clearance_m, footprint_clearance_m, footprints_touch
+from ..geometry import distance_to_shapes_m
 from .lidar import Revolution, RevolutionSource
 from .noise import SimNoise
 from .raycast import WorldRays
@@ -47,13 +48,17 @@ _BISECTION_STEPS = 16  # contact found to within 2^-16 of one internal step
 _SWEEP_TOLERANCE_M = 1e-4  # an arc this short (any point's travel) between free poses counts as free: overlap < 0.05 mm
 _BOUND_SLACK_M = 1e-9  # a remembered clearance bound must beat the margin by this much to be trusted
 _EPS = np.finfo(float).eps
+_GRID_CELL_M = 0.05  # the clearance grid's cells: a bound at most a half diagonal (3.5 cm) below the clearance
+_GRID_MAX_PAIRS = 200_000  # cells x shapes at most: larger or busier worlds get larger cells (the grid takes milliseconds)
+_GYRO_OWED_MAX = 1000  # sleeps whose gyro readings wait to be added to the IMU's yaw, at most
 
 
-def _arcs(start, distances_m, turns_rad, *, every: bool = True):
+def _arcs(start, v_mps, w_radps, dt_s: float, *, every: bool = True):
     """The poses (x, y, theta) after each arc from ``start`` = (x, y, theta): ``kinematics.integrate_poses``;
     with ``every=False`` the last pose only.
 
-    Arc k has length ``distances_m[k]`` and turns by ``turns_rad[k]`` (lists of floats). For
+    Arc k is driven at ``v_mps[k]``, ``w_radps[k]`` (lists of floats) for ``dt_s``: its length is
+    d_k = v_k dt and it turns by dtheta_k = w_k dt (products taken here, as the caller's lists would). For
     the ten arcs of one ``sleep`` plain floats beat numpy's per-call cost; the operations are
     integrate_poses' own, in its order (the running sums are its cumsums, started at -0.0,
     which adds nothing, not even a sign), so the bits are too:
@@ -67,7 +72,8 @@ def _arcs(start, distances_m, turns_rad, *, every: bool = True):
     turned = dx = dy = -0.0
     poses = []
     after = theta
-    for d, turn in zip(distances_m, turns_rad):
+    for v, w in zip(v_mps, w_radps):
+        d, turn = v * dt_s, w * dt_s
         turned += turn
         after = theta + turned
         mid = (after - turn) + 0.5 * turn  # the arc's mean heading
@@ -119,6 +125,35 @@ class _Normals:
         return self._values[start : self._next]
 
 
+class _ClearanceGrid:
+    """Lower bounds on the clearance of every point of a world, one per cell of a square grid.
+
+    The clearance (``footprint.clearance_m``) is a distance, so it changes no faster than the
+    point: every point of a cell with centre c and half diagonal r has a clearance of at least
+    clearance(c) - r. The grid covers the world's bounds; points outside it get -inf (no bound).
+    Computed once per world, in one call for all centres.
+    """
+
+    def __init__(self, world: World):
+        x_min, y_min, x_max, y_max = world.bounds
+        n_shapes = max(1, len(world.segments) + len(world.circle_array))
+        cell_m = max(_GRID_CELL_M, math.sqrt((x_max - x_min) * (y_max - y_min) * n_shapes / _GRID_MAX_PAIRS))
+        self._x_min, self._y_min, self._cell_m = x_min, y_min, cell_m
+        self._nx, self._ny = math.floor((x_max - x_min) / cell_m) + 1, math.floor((y_max - y_min) / cell_m) + 1
+        centres_x = x_min + (np.arange(self._nx) + 0.5) * cell_m
+        centres_y = y_min + (np.arange(self._ny) + 0.5) * cell_m
+        centres = np.stack(np.meshgrid(centres_x, centres_y), axis=-1)  # (ny, nx, 2)
+        half_diagonal_m = cell_m / math.sqrt(2.0)
+        self._rows = (distance_to_shapes_m(centres, world.segments, world.circle_array) - half_diagonal_m).tolist()
+
+    def lower_bound_m(self, x: float, y: float) -> float:
+        """A lower bound [m] on the clearance of the point (x, y), -inf outside the grid."""
+        i, j = math.floor((x - self._x_min) / self._cell_m), math.floor((y - self._y_min) / self._cell_m)
+        if 0 <= i < self._nx and 0 <= j < self._ny:
+            return self._rows[j][i]
+        return -math.inf
+
+
 class SimRobot(Robot):
     """A simulated Burger in ``world``.
 
@@ -147,6 +182,7 @@ class SimRobot(Robot):
         self.spec: RobotSpec = BURGER
         self.lidar: LidarSpec = lidar_named(lidar)
         self._start = self._resolve_start(start)
+        self._clearance_grid = None  # (world, its _ClearanceGrid), made when the broad phase first needs it
         self.reset(seed=seed)
 
     # ----- simulator extras ----------------------------------------------------------------
@@ -212,12 +248,12 @@ class SimRobot(Robot):
 
     def odometry(self) -> Odometry:
         self._check_open()
-        return Odometry(self._t, self._pose_odom.copy(), *self._encoder_twist)
+        return Odometry(self._t, self._pose_odom, *self._encoder_twist)  # Odometry keeps a copy of its own
 
     def imu(self) -> Imu:
         self._check_open()
         # the gyro's sample of the last internal step: reading it draws nothing, changes nothing
-        return Imu(self._t, wrap_angle(self._imu_yaw), self._gyro_radps)
+        return Imu(self._t, wrap_angle(self._settled_imu_yaw()), self._gyro_radps)
 
     def scan(self) -> Scan:
         self._check_open()
@@ -267,12 +303,11 @@ class SimRobot(Robot):
             w_true.append((v_right - v_left) / two_track)
         # 3. the gyro reads w + bias + white noise (its own generator: drawn before the contact test, the same numbers)
         gyro_sigma = noise.gyro_noise_density_radps_rthz / math.sqrt(h)
-        gyro_noise = [0.0 + gyro_sigma * g for g in self._gyro_normals.take(n_steps)]
-        bias = self._gyro_bias_radps
+        gyro_normals = self._gyro_normals.take(n_steps)
 
-        poses = _arcs(self._pose_true.tolist(), [v * h for v in v_true], [w * h for w in w_true])
+        poses = _arcs(self._pose_true.tolist(), v_true, w_true, h)
         blocked_at = self._first_contact(poses, v_true, w_true, h)
-        self._clearance_moved(_sum([abs(v) for v in v_true]) * h)
+        self._clearance_moved(sum(map(abs, v_true)) * h, self._reach_m(v_true, w_true, h))
         if blocked_at is not None:
             k, contact_pose = blocked_at
             contact = tuple(float(c) for c in contact_pose)
@@ -283,17 +318,19 @@ class SimRobot(Robot):
             self._in_contact = True
         else:
             self._in_contact = False
-        gyro = [(w + bias) + g for w, g in zip(w_true, gyro_noise)]
+        bias = self._gyro_bias_radps
+        gyro = [(w + bias) + (0.0 + gyro_sigma * g) for w, g in zip(w_true, gyro_normals)]
 
         # 4. odometry: encoder distance along the IMU heading
-        yaw_steps = [g * h for g in gyro]
-        odom = _arcs(self._pose_odom.tolist(), [v_enc * h] * n_steps, yaw_steps, every=False)  # its last pose is all anyone reads
+        odom = _arcs(self._pose_odom.tolist(), [v_enc] * n_steps, gyro, h, every=False)  # its last pose is all anyone reads
 
         self._t = t_start + dt_s
         self._pose_true = np.array(poses[-1])
         self._pose_odom = np.array(odom)
         self._gyro_radps = gyro[-1]
-        self._imu_yaw += _sum(yaw_steps)
+        self._gyro_owed.append((gyro, h))  # added to the IMU's yaw when it is read
+        if len(self._gyro_owed) >= _GYRO_OWED_MAX:
+            self._settled_imu_yaw()
         self._encoder_twist = (v_enc, (v_right_enc - v_left_enc) / (2.0 * self.spec.half_track_m))
 
         # the LiDAR: every revolution that ended in (t_start, t]; the latest one is the scan
@@ -323,12 +360,14 @@ class SimRobot(Robot):
         self._pose_true = pose.copy()
         self._pose_odom = pose.copy()
         self._imu_yaw = float(pose[2])
+        self._gyro_owed = []  # (a sleep's gyro readings [rad/s], its internal step [s]) not yet in the IMU's yaw
         self._gyro_radps = self._gyro_bias_radps  # standing still, the gyro reads its bias
         self._encoder_twist = (0.0, 0.0)
         self._command = (0.0, 0.0)
         self._scan_pose, self._scan_stamp, self._scan = pose.copy(), self._t, None
         self._clearance_known = None  # (world, lower bound [m] on the clearance of the true position)
-        self._ranges_cache = None  # (world, its WorldRays, beam angles, last pose cast, its ranges)
+        self._footprint_gap_known = None  # (world, lower bound [m] on the footprint's gap at the true pose)
+        self._ranges_cache = None  # (world, its WorldRays, beam angles, last pose cast (a list), its ranges)
         self._in_contact = False  # placed on free floor: the next contact is a new collision
 
     def _first_contact(self, poses, v_true, w_true, h):
@@ -340,7 +379,9 @@ class SimRobot(Robot):
         10 ms steps, so no speed carries the footprint through a wall.
 
         Broad phase: no footprint point moves further than |v| h + R |w| h in a step (R the
-        footprint's bounding radius), so with more clearance than that, nothing is checked.
+        footprint's bounding radius), so with more clearance than that, nothing is checked;
+        nor when the footprint's own gap to the world (``footprint_clearance_m``) is larger than
+        the sum of those steps.
 
         Swept phase: any pose on the arc of step k is within d_k / 2 of one of its ends
         (d_k = |v_k| h + R |w_k| h), so when the footprint at both ends, grown by d_k / 2
@@ -349,9 +390,11 @@ class SimRobot(Robot):
         (``_sweep_step``).
         """
         radius = self.spec.bounding_radius_m
+        if not self._in_contact:
+            reach_m = self._reach_m(v_true, w_true, h)  # the sum of the d_k: no footprint point moves further
+            if self._clear_by_more_than(radius + reach_m) or self._footprint_clear_by_more_than(reach_m):
+                return None
         reach_m = [abs(v) * h + radius * abs(w) * h for v, w in zip(v_true, w_true)]  # d_k [m]
-        if not self._in_contact and self._clear_by_more_than(radius + _sum(reach_m)):
-            return None
         reach, v_true, w_true = np.array(reach_m), np.asarray(v_true), np.asarray(w_true)
         ends = np.concatenate([self._pose_true[None, :], np.asarray(poses)])  # step k runs from ends[k] to ends[k + 1]
         margin = 0.5 * np.maximum(np.append(reach, 0.0), np.insert(reach, 0, 0.0))  # each end: half its steps' larger reach
@@ -400,27 +443,66 @@ class SimRobot(Robot):
 
         return first_contact(0.0, gap_start_m, 1.0, gap_end_m, 0)
 
+    def _settled_imu_yaw(self) -> float:
+        """The IMU's yaw [rad], the integral of the gyro: each sleep adds sum(g_k h) of its steps (numpy's
+        pairwise sum, ``_sum``), in turn; added up when read, as a run that never reads it need not."""
+        for gyro, h in self._gyro_owed:
+            self._imu_yaw += _sum([g * h for g in gyro])
+        self._gyro_owed.clear()
+        return self._imu_yaw
+
     def _clear_by_more_than(self, margin_m: float) -> bool:
         """``clearance_m(world, true position) > margin_m``, computed only when a remembered bound falls short.
 
         The clearance is a distance, so it changes no faster than the position: after the
         robot drove arcs of total length s, it is at least the last computed value minus s
         (``_clearance_moved``). When that bound beats the margin, the answer is True without
-        looking; otherwise the clearance is computed afresh, and the answer is exactly the
-        one the fresh value gives.
+        looking; otherwise the world's clearance grid is asked for a bound, and when that falls
+        short too, the clearance is computed afresh: the answer is exactly the one the fresh
+        value gives.
         """
         known = self._clearance_known
         if known is not None and known[0] is self.world and known[1] > margin_m + _BOUND_SLACK_M:
+            return True
+        if self._clearance_grid is None or self._clearance_grid[0] is not self.world:
+            self._clearance_grid = (self.world, _ClearanceGrid(self.world))
+        x, y = self._pose_true[:2].tolist()
+        bound = self._clearance_grid[1].lower_bound_m(x, y)
+        if bound > margin_m + _BOUND_SLACK_M:
+            self._clearance_known = (self.world, bound)
             return True
         clearance = clearance_m(self.world, self._pose_true[:2])
         self._clearance_known = (self.world, clearance)
         return clearance > margin_m
 
-    def _clearance_moved(self, distance_m: float) -> None:
-        """The true position moved along arcs of total length ``distance_m``: lower the bound."""
+    def _footprint_clear_by_more_than(self, reach_m: float) -> bool:
+        """``footprint_clearance_m(world, true pose) > reach_m``, computed only when a remembered bound falls short.
+
+        As with the clearance (``_clear_by_more_than``): the footprint's gap changes no faster
+        than its points move, so after steps that moved no point further than their reach s
+        in total, it is at least the last computed gap minus s (``_clearance_moved``).
+        """
+        known = self._footprint_gap_known
+        if known is not None and known[0] is self.world and known[1] > reach_m + _BOUND_SLACK_M:
+            return True
+        gap_m = footprint_clearance_m(self.world, self._pose_true, self.spec)
+        self._footprint_gap_known = (self.world, gap_m)
+        return gap_m > reach_m
+
+    def _reach_m(self, v_true, w_true, h: float) -> float:
+        """How far any footprint point can move in the steps at speeds ``v_true``, ``w_true`` (floats) of ``h`` each:
+        sum_k (|v_k| + R |w_k|) h, R the footprint's bounding radius [m]."""
+        return h * (sum(map(abs, v_true)) + self.spec.bounding_radius_m * sum(map(abs, w_true)))
+
+    def _clearance_moved(self, distance_m: float, reach_m: float) -> None:
+        """The true position moved along arcs of total length ``distance_m`` and no footprint point
+        further than ``reach_m``: lower the bounds."""
         if self._clearance_known is not None:
             world, bound = self._clearance_known
             self._clearance_known = (world, bound - distance_m)
+        if self._footprint_gap_known is not None:
+            world, bound = self._footprint_gap_known
+            self._footprint_gap_known = (world, bound - reach_m)
 
     def _true_ranges(self, pose: np.ndarray, revolution: Revolution) -> np.ndarray:
         """The exact range [m] of every beam of ``revolution`` from ``pose`` (+inf: no hit), cast again only when the pose, beams or world changed.
@@ -436,16 +518,13 @@ class SimRobot(Robot):
         if beams is None or beams[0] != revolution[:3]:
             beams, last_pose = (revolution[:3], revolution.beam_angles_rad), None
         beam_angles_rad = beams[1]
-        if last_pose is not None and np.array_equal(last_pose, pose):
+        pose_WR = pose.tolist()
+        if last_pose == pose_WR:
             return last_ranges
-        # the sensor's origin in the world (frames.robot_to_world, one point)
-        x, y, theta = pose
-        c, s = np.cos(theta), np.sin(theta)
-        offset_x, offset_y = self.spec.lidar_offset_R
-        origin = (c * offset_x - s * offset_y + x, s * offset_x + c * offset_y + y)
-        true_m = rays(origin, theta + beam_angles_rad)
+        origin_W = robot_to_world(self.spec.lidar_offset_R, pose_WR)  # the sensor's origin in the world
+        true_m = rays(origin_W, pose_WR[2] + beam_angles_rad)
         true_m.setflags(write=False)
-        self._ranges_cache = (world, rays, beams, pose.copy(), true_m)
+        self._ranges_cache = (world, rays, beams, pose_WR, true_m)
         return true_m
 
     def _cast_scan(self, pose: np.ndarray, stamp_s: float) -> Scan:
