@@ -33,6 +33,7 @@ map for ``give_up_s``). It never docks without a fix.
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, field, fields
 from enum import Enum
 
@@ -46,7 +47,7 @@ from .frames import PoseHistory, compose, relative_pose, wrap_angle
 from .gridplan import ClearanceGrid, NoPathError, plan_path
 from .spec import BURGER, LAB_LIMITS, LidarSpec, Limits, RobotSpec, given_lidar, modelled_lidar
 
-__all__ = ["BayParker", "BayParkerTuning", "Phase", "PointMap", "BayFixes", "plan_approach", "footprint_centre_R"]
+__all__ = ["BayParker", "BayParkerTuning", "Phase", "PointMap", "BayFixes", "plan_approach", "approach_grid", "path_clear", "footprint_centre_R"]
 
 
 @dataclass(frozen=True)
@@ -71,6 +72,7 @@ class BayParkerTuning:
     fix_agree_rad: float = 0.06
     fixes_kept: int = 12  # the latest fixes fused
     fixes_to_dock: int = 3  # agreeing fixes needed before docking
+    refit_m: float = 0.05  # the bay is fitted again once the robot has moved this far (a new view)
     fix_near_range_m: float = 0.3  # fixes nearer than this weigh as if from this range
     # --- planning
     cell_m: float = 0.025  # clearance grid
@@ -137,23 +139,34 @@ def footprint_centre_R(spec: RobotSpec) -> np.ndarray:
 
 class PointMap:
     """Scan returns in the odometry frame, one per ``cell_m`` cell; a cell keeps its newest point
-    and is forgotten when not seen again for ``memory_s``."""
+    and is forgotten when not seen again for ``memory_s``.
+
+    ``add`` only keeps each scan's points; the map is merged when ``points`` is read (the
+    planner reads it every few seconds, the scans come five times a second): the scans of
+    the last ``memory_s``, newest first, one point per cell, the first of each cell's.
+    """
 
     def __init__(self, cell_m: float = 0.02, memory_s: float = 8.0):
         self.cell_m, self.memory_s = cell_m, memory_s
-        self.points = np.zeros((0, 2))
-        self._keys = np.zeros(0, dtype=np.int64)
-        self._seen_s = np.zeros(0)
+        self._scans: deque[tuple[float, np.ndarray]] = deque()  # (t_s, points (n, 2)), oldest first
+        self._merged: np.ndarray | None = np.zeros((0, 2))
 
     def add(self, points_W, t_s: float) -> None:
-        cells = np.floor(points_W / self.cell_m).astype(np.int64)
-        keys = np.concatenate([(cells[:, 0] << 32) + cells[:, 1], self._keys])
-        points = np.concatenate([points_W, self.points])
-        seen = np.concatenate([np.full(len(points_W), t_s), self._seen_s])
-        # the new points come first: np.unique keeps each key's first, the newest
-        _, first = np.unique(keys, return_index=True)
-        fresh = first[seen[first] >= t_s - self.memory_s]
-        self._keys, self.points, self._seen_s = keys[fresh], points[fresh], seen[fresh]
+        self._scans.append((t_s, np.asarray(points_W, dtype=float).reshape(-1, 2)))
+        while self._scans[0][0] < t_s - self.memory_s:
+            self._scans.popleft()
+        self._merged = None
+
+    @property
+    def points(self) -> np.ndarray:
+        """(n, 2) the newest point of each cell seen in the last ``memory_s``, in the order of their cells."""
+        if self._merged is None:
+            points = np.concatenate([p for _, p in reversed(self._scans)])
+            cells = np.floor(points / self.cell_m).astype(np.int64)
+            # np.unique keeps each cell's first point: the newest
+            _, first = np.unique((cells[:, 0] << 32) + cells[:, 1], return_index=True)
+            self._merged = points[first]
+        return self._merged
 
 
 class BayFixes:
@@ -226,12 +239,12 @@ class BayFixes:
         self.estimate = np.array([*(w @ self.poses[:, :2]), wrap_angle(theta)])
 
 
-def plan_approach(points_W, pose_WR, goal_WR, spec: RobotSpec, tuning: BayParkerTuning) -> np.ndarray:
-    """(k, 2) a path of straight segments from ``pose_WR`` to ``goal_WR`` on the points' clearance grid.
+def approach_grid(points_W, pose_WR, goal_WR, spec: RobotSpec, tuning: BayParkerTuning) -> tuple[ClearanceGrid, float]:
+    """(the points' clearance grid round the robot and the goal, the clearance an approach keeps [m]).
 
-    The path keeps the footprint's turning circle plus ``margin_m`` clear; where the robot
-    stands after a stop close to something it may lack that, so the plan takes what the robot
-    has there, never less than the turning circle plus ``min_margin_m``. Raises NoPathError.
+    The approach keeps the footprint's turning circle plus ``margin_m`` clear; where the robot
+    stands after a stop close to something it may lack that, so it takes what the robot has
+    there, never less than the turning circle plus ``min_margin_m``.
     """
     corners = np.array([pose_WR[:2], goal_WR[:2]])
     extent = np.concatenate([points_W, corners])
@@ -239,8 +252,22 @@ def plan_approach(points_W, pose_WR, goal_WR, spec: RobotSpec, tuning: BayParker
     grid = ClearanceGrid.from_points(points_W, (*lo, *hi), tuning.cell_m)
     floor = spec.bounding_radius_m + tuning.min_margin_m
     here = float(grid.clearance_at(pose_WR[:2])[0]) - 1e-6
-    required = max(floor, min(spec.bounding_radius_m + tuning.margin_m, here))
-    return plan_path(grid, pose_WR[:2], goal_WR[:2], required)
+    return grid, max(floor, min(spec.bounding_radius_m + tuning.margin_m, here))
+
+
+def plan_approach(points_W, pose_WR, goal_WR, spec: RobotSpec, tuning: BayParkerTuning) -> np.ndarray:
+    """(k, 2) a path of straight segments from ``pose_WR`` to ``goal_WR`` keeping the clearance of
+    ``approach_grid`` on the points' grid. Raises NoPathError."""
+    grid, required_m = approach_grid(points_W, pose_WR, goal_WR, spec, tuning)
+    return plan_path(grid, pose_WR[:2], goal_WR[:2], required_m)
+
+
+def path_clear(points_W, pose_WR, path_W, spec: RobotSpec, tuning: BayParkerTuning) -> bool:
+    """True when the path (k, 2) from ``pose_WR`` on to its end keeps the clearance a new plan would
+    (``approach_grid``) on the points' grid: the map has not closed in on it."""
+    grid, required_m = approach_grid(points_W, pose_WR, path_W[-1], spec, tuning)
+    ahead = np.vstack([pose_WR[:2], path_W])  # the segments still to drive
+    return bool(np.all(grid.segments_clear(ahead[:-1], ahead[1:], required_m)))
 
 
 _NEXT = object()  # a phase handed over to the next one within the same step
@@ -291,7 +318,7 @@ class BayParker:
         self._parked_B = np.array([-footprint_centre_R(self.spec)[0], 0.0, 0.0])
         self._front_m = float(self.spec.footprint[:, 0].max())
         self._last_stamp = -math.inf
-        self._scans = 0
+        self._fitted_at_W: np.ndarray | None = None  # (2,) where the robot stood at the last fit
         self._vertex = 1
         self._goal_gap_m = tu.predock_gaps_m[0]
         self._planned_for: np.ndarray | None = None
@@ -346,12 +373,14 @@ class BayParker:
         near = np.hypot(points[:, 0] - pose[0], points[:, 1] - pose[1]) < tu.map_range_m
         if abs(obs.odometry.w_radps) < tu.map_max_turn_radps and near.any():
             self.map.add(points[near], obs.t_s)
-        self._scans += 1
         range_m = float(np.hypot(*(self.bay[:2] - pose[:2])))
-        # on the way and in the bay, once the fixes agree, a fit from every other scan is enough
-        # (odometry barely drifts in 0.4 s); standing in front of the bay, every one
-        every_other = self._phase in (Phase.DRIVE, Phase.DOCK) and self.fixes.agreeing >= tu.fixes_to_dock
-        if (range_m < tu.fix_range_m or wide) and not (every_other and self._scans % 2):
+        # a fit can change something only from a new view (the robot moved refit_m since the
+        # last one: odometry drifts with the distance driven), or standing in front of the bay
+        # while fewer fixes agree than docking needs (each scan's noise is new there)
+        moved_m = math.inf if self._fitted_at_W is None else float(np.hypot(*(pose[:2] - self._fitted_at_W)))
+        short = self._phase in (Phase.ALIGN, Phase.SEARCH) and self.fixes.agreeing < tu.fixes_to_dock
+        if (range_m < tu.fix_range_m or wide) and (moved_m >= tu.refit_m or short):
+            self._fitted_at_W = pose[:2].copy()
             fix = self.fixes.fit(points, range_m, wide=wide)
             if fix is not None:
                 self.fixes.add(obs.t_s, fix.pose, range_m)
@@ -407,8 +436,15 @@ class BayParker:
         if fresh:
             goal = self.predock_pose()
             moved = self._planned_for is None or np.hypot(*(goal[:2] - self._planned_for[:2])) > tu.replan_goal_shift_m
-            if self.path is None or moved or obs.t_s - self._planned_at > tu.replan_period_s:
+            if self.path is None or moved:
                 self._plan(pose, obs.t_s)
+            elif obs.t_s - self._planned_at > tu.replan_period_s:
+                # the map grew: keep the path while it stays clear, unless a nearer pre-dock pose may have room now
+                preferred = self._goal_gap_m == tu.predock_gaps_m[0]
+                if preferred and path_clear(self.map.points, pose, self.path[self._vertex :], self.spec, tu):
+                    self._planned_at = obs.t_s
+                else:
+                    self._plan(pose, obs.t_s)
         if self.path is None:  # no safe path on the map so far: stand, look, try again on the next scan
             if obs.t_s - self._blocked_since > tu.give_up_s:
                 return self._fail(obs, "no path", waited_s=tu.give_up_s, reason=self.plan_error)

@@ -91,10 +91,21 @@ class ClearanceGrid:
 
     def segment_clear(self, a_W, b_W, required_m: float) -> bool:
         """True when every point of the segment a -> b keeps ``required_m`` of clearance."""
-        a, b = np.asarray(a_W, dtype=float), np.asarray(b_W, dtype=float)
-        n = max(2, int(math.ceil(np.hypot(*(b - a)) / (0.25 * self.cell_m))) + 1)
-        samples = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
-        return bool(np.all(self.clearance_at(samples) >= required_m))
+        return bool(self.segments_clear(a_W, np.asarray(b_W, dtype=float).reshape(1, 2), required_m)[0])
+
+    def segments_clear(self, a_W, b_W, required_m: float) -> np.ndarray:
+        """(m,) True where every point of the segment a -> b_k keeps ``required_m`` of clearance.
+
+        a_W: (2,) or (m, 2), b_W: (m, 2). Each segment is sampled every quarter cell or finer:
+        n_k = ceil(|b_k - a_k| / (cell / 4)) + 1 samples a + t (b - a), t = i / (n_k - 1); all
+        segments at once, the shorter ones repeating their end point up to the longest's count.
+        """
+        b = np.asarray(b_W, dtype=float).reshape(-1, 2)
+        a = np.broadcast_to(np.asarray(a_W, dtype=float), b.shape)
+        n = np.maximum(2, np.ceil(np.hypot(*(b - a).T) / (0.25 * self.cell_m)).astype(int) + 1)  # (m,)
+        t = np.minimum(np.arange(n.max(initial=2))[None, :] / (n[:, None] - 1), 1.0)  # (m, n_max)
+        samples = a[:, None, :] + t[..., None] * (b - a)[:, None, :]
+        return np.all(self.clearance_at(samples).reshape(t.shape) >= required_m, axis=1)
 
 
 _NEIGHBOURS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
@@ -159,12 +170,11 @@ def plan_path(grid: ClearanceGrid, start_W, goal_W, required_m: float, *, keep_a
 
 
 def _shortcut(grid: ClearanceGrid, points: np.ndarray, required_m: float) -> np.ndarray:
-    """Greedy line-of-sight simplification: from each kept vertex jump to the farthest visible one."""
+    """Greedy line-of-sight simplification: from each kept vertex jump to the farthest visible one
+    (the next vertex, a neighbouring cell, when none farther is)."""
     kept = [0]
     while kept[-1] < len(points) - 1:
         i = kept[-1]
-        j = len(points) - 1
-        while j > i + 1 and not grid.segment_clear(points[i], points[j], required_m):
-            j -= 1
-        kept.append(j)
+        visible = np.flatnonzero(grid.segments_clear(points[i], points[i + 2 :], required_m))  # of vertices i + 2, i + 3, ...
+        kept.append(i + 2 + int(visible[-1]) if len(visible) else i + 1)
     return points[kept]
