@@ -10,13 +10,14 @@ import pytest
 from dataclasses import replace
 
 from turtlelab.bay import locate_bay
-from turtlelab.bayparker import BayFixes, BayParkerTuning, PointMap, footprint_centre_R
+from turtlelab.bayparker import BayFixes, BayParkerTuning, PointMap, footprint_centre_R, path_clear
 from turtlelab.errors import ConfigError
 from turtlelab.gridplan import ClearanceGrid, NoPathError, plan_path
 from turtlelab.parking import BayParker, ReportParker, path_divergence_m, report_path
 from turtlelab.sim import SimRobot
 from turtlelab.world import load_world
 from turtlelab.frames import robot_to_world
+from turtlelab.geometry import polyline_distance_m
 from turtlelab.shapes import Circle, Wall
 from turtlelab.sim.parking import (
     HEADING_TOL_RAD,
@@ -89,6 +90,31 @@ def test_plan_path_keeps_the_clearance_it_promises(world):
     assert gap.min() >= required - 0.5 * math.sqrt(2) * 0.025
     # shorter than going around the outside, longer than the straight line
     assert np.hypot(*(path[-1] - path[0])) <= np.sum(np.hypot(*np.diff(path, axis=0).T)) < 3.0
+
+
+def test_segments_clear_answers_for_many_segments_what_the_distance_says():
+    obstacle = np.array([1.0, 1.0])
+    grid = ClearanceGrid.from_points(obstacle[None], (-1.0, -1.0, 3.0, 3.0), 0.025)
+    start, required = np.array([0.3, 0.3]), 0.45
+    ends = np.array([[1.7, 0.3], [1.7, 0.6], [1.7, 0.9], [1.7, 1.2], [0.3, 1.7], [0.6, 1.7], [1.0, 1.7], [0.31, 0.3]])
+    clear = grid.segments_clear(start, ends, required)
+    assert clear.tolist() == [grid.segment_clear(start, end, required) for end in ends]
+    # oracle: the exact distance from the obstacle to each segment; each is more than a cell diagonal
+    # (the grid's rounding) away from the required clearance, so the grid must answer as it does
+    gap = np.array([float(polyline_distance_m(obstacle, np.array([start, end]))) for end in ends])
+    assert np.all(np.abs(gap - required) > math.sqrt(2) * 0.025)
+    assert 0 < clear.sum() < len(ends) and np.array_equal(clear, gap > required)
+
+
+def test_path_clear_turns_false_once_the_map_closes_in_on_the_path():
+    tuning = BayParkerTuning()
+    wall = np.column_stack([np.linspace(0.0, 2.0, 81), np.full(81, 0.0)])  # a wall along y = 0
+    pose, path = np.array([0.2, 0.4, 0.0]), np.array([[1.0, 0.4], [1.8, 0.4]])  # 0.4 m from it
+    assert path_clear(wall, pose, path, BURGER, tuning)
+    assert path_clear(np.vstack([wall, [1.4, 0.6]]), pose, path, BURGER, tuning)  # 0.2 m off the path: still room
+    closer = np.vstack([wall, [1.4, 0.4 + BURGER.bounding_radius_m]])  # the turning circle touches it
+    assert not path_clear(closer, pose, path, BURGER, tuning)
+    assert path_clear(closer, pose, path[:1], BURGER, tuning)  # a path that ends before it
 
 
 def test_plan_path_reports_a_goal_without_room():

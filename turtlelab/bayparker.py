@@ -47,7 +47,7 @@ from .frames import PoseHistory, compose, relative_pose, wrap_angle
 from .gridplan import ClearanceGrid, NoPathError, plan_path
 from .spec import BURGER, LAB_LIMITS, LidarSpec, Limits, RobotSpec, given_lidar, modelled_lidar
 
-__all__ = ["BayParker", "BayParkerTuning", "Phase", "PointMap", "BayFixes", "plan_approach", "approach_grid", "path_clear", "footprint_centre_R"]
+__all__ = ["BayParker", "BayParkerTuning", "Phase", "PointMap", "BayFixes", "plan_approach", "approach_grid", "approach_clearance_m", "path_clear", "footprint_centre_R"]
 
 
 @dataclass(frozen=True)
@@ -240,19 +240,21 @@ class BayFixes:
 
 
 def approach_grid(points_W, pose_WR, goal_WR, spec: RobotSpec, tuning: BayParkerTuning) -> tuple[ClearanceGrid, float]:
-    """(the points' clearance grid round the robot and the goal, the clearance an approach keeps [m]).
-
-    The approach keeps the footprint's turning circle plus ``margin_m`` clear; where the robot
-    stands after a stop close to something it may lack that, so it takes what the robot has
-    there, never less than the turning circle plus ``min_margin_m``.
-    """
-    corners = np.array([pose_WR[:2], goal_WR[:2]])
-    extent = np.concatenate([points_W, corners])
+    """(the clearance grid of the points and the robot's and goal's surroundings, the clearance an
+    approach keeps [m]: ``approach_clearance_m``). The grid reaches ``grid_pad_m`` beyond them all."""
+    extent = np.concatenate([points_W, [pose_WR[:2], goal_WR[:2]]])
     lo, hi = extent.min(axis=0) - tuning.grid_pad_m, extent.max(axis=0) + tuning.grid_pad_m
     grid = ClearanceGrid.from_points(points_W, (*lo, *hi), tuning.cell_m)
+    return grid, approach_clearance_m(grid, pose_WR, spec, tuning)
+
+
+def approach_clearance_m(grid: ClearanceGrid, pose_WR, spec: RobotSpec, tuning: BayParkerTuning) -> float:
+    """The clearance an approach from ``pose_WR`` keeps [m]: the footprint's turning circle plus
+    ``margin_m``; where the robot stands after a stop close to something it may lack that, so it
+    takes what the robot has there, never less than the turning circle plus ``min_margin_m``."""
     floor = spec.bounding_radius_m + tuning.min_margin_m
     here = float(grid.clearance_at(pose_WR[:2])[0]) - 1e-6
-    return grid, max(floor, min(spec.bounding_radius_m + tuning.margin_m, here))
+    return max(floor, min(spec.bounding_radius_m + tuning.margin_m, here))
 
 
 def plan_approach(points_W, pose_WR, goal_WR, spec: RobotSpec, tuning: BayParkerTuning) -> np.ndarray:
@@ -264,9 +266,16 @@ def plan_approach(points_W, pose_WR, goal_WR, spec: RobotSpec, tuning: BayParker
 
 def path_clear(points_W, pose_WR, path_W, spec: RobotSpec, tuning: BayParkerTuning) -> bool:
     """True when the path (k, 2) from ``pose_WR`` on to its end keeps the clearance a new plan would
-    (``approach_grid``) on the points' grid: the map has not closed in on it."""
-    grid, required_m = approach_grid(points_W, pose_WR, path_W[-1], spec, tuning)
+    (``approach_clearance_m``): the map has not closed in on it.
+
+    Only points within that clearance of the path can block it, so the grid covers the path's
+    bounding box and the full clearance beyond (plus two cells), not the whole map.
+    """
     ahead = np.vstack([pose_WR[:2], path_W])  # the segments still to drive
+    reach_m = spec.bounding_radius_m + tuning.margin_m + 2.0 * tuning.cell_m
+    lo, hi = ahead.min(axis=0) - reach_m, ahead.max(axis=0) + reach_m
+    grid = ClearanceGrid.from_points(points_W, (*lo, *hi), tuning.cell_m)
+    required_m = approach_clearance_m(grid, pose_WR, spec, tuning)
     return bool(np.all(grid.segments_clear(ahead[:-1], ahead[1:], required_m)))
 
 
