@@ -213,6 +213,15 @@ def test_bay_fixes_drop_a_far_fix_that_disagrees_with_near_ones():
     np.testing.assert_allclose(fixes.estimate, truth, atol=0.004)
 
 
+def test_bay_parker_fits_the_bay_again_only_from_a_new_view(world):
+    trace, outcome, parker = run_parking("bay", world, seed=0)
+    assert outcome.success and len(parker.fixes.history) >= parker.tuning.fixes_to_dock
+    # where the robot stood at each fix: they came on the way and in the bay, so each from refit_m farther on
+    # (less the 1.4 cm the robot drives between a scan's stamp and the step that reads it)
+    at_fix = trace.odometry[np.searchsorted(trace.t_s, [t_s for t_s, _ in parker.fixes.history]), :2]
+    assert np.all(np.hypot(*np.diff(at_fix, axis=0).T) > parker.tuning.refit_m - 0.014)
+
+
 def test_point_map_keeps_one_newest_point_per_cell_and_forgets_old_cells():
     points = PointMap(cell_m=0.02, memory_s=1.0)
     points.add(np.array([[0.001, 0.001], [0.005, 0.005], [0.5, 0.5]]), t_s=0.0)
