@@ -6,13 +6,15 @@ Four small parts, each a class a reader can test alone, and a state machine that
 - ``PointMap``: the scan returns near the robot, one per 2 cm cell, each cell keeping its
   newest point and forgetting cells not seen again for ``map_memory_s`` (points placed by a
   drifting odometry fade instead of blocking the plan for good);
-- ``BayFixes``: the bay fitted in each scan (``turtlelab.bay.locate_bay``, all three walls
-  seen, nothing inside) and fused: every
-  fix is weighed by 1 / range^2 (the LiDAR's noise grows with range) and a fix that
-  disagrees with the best-supported group of fixes is dropped;
+- ``BayFixes``: the bay fitted in a scan from each new view, once the robot has driven
+  ``refit_m`` since the last fit (``turtlelab.bay.locate_bay``, all three walls seen, nothing
+  inside), and fused: every fix is weighed by 1 / range^2 (the LiDAR's noise grows with
+  range) and a fix that disagrees with the best-supported group of fixes is dropped;
 - ``plan_approach``: a path of straight segments to a pose in front of the entrance on a
   clearance grid of the map's points (``turtlelab.gridplan``), keeping the footprint's
   turning circle clear; if that pose lacks room on the map, nearer and farther ones are tried.
+  Every ``replan_period_s`` the path is kept if it still keeps that clearance on the grown map
+  (``path_clear``), and planned again if not.
 
 The driver steers with ``turtlelab.control.move_to`` everywhere. Two places hold its forward
 speed back, and say so: on the approach the robot turns in place while the heading error is
@@ -82,7 +84,7 @@ class BayParkerTuning:
     # robot front to entrance, the first that has room on the map; the far ones are viewpoints:
     # from straight in front, all three walls show and the fixes can correct the map
     predock_gaps_m: tuple[float, ...] = (0.20, 0.15, 0.26, 0.10, 0.40, 0.60)
-    replan_period_s: float = 2.0
+    replan_period_s: float = 2.0  # the path is checked against the grown map this often
     replan_goal_shift_m: float = 0.02  # replan when the pre-dock pose moved this much
     give_up_s: float = 15.0  # no safe path on the map for this long: "no path"
     # --- driving
@@ -122,7 +124,7 @@ class Phase(Enum):
     """The parker's states, in the order a park goes through them."""
 
     LOOK = "look"  # stand still for a few scans, then plan
-    DRIVE = "drive"  # follow the planned path to the pre-dock pose, replanning as the map grows
+    DRIVE = "drive"  # follow the planned path to the pre-dock pose, replanning when the map closes in on it
     ALIGN = "align"  # face the bay, collect agreeing fixes from close by
     SEARCH = "search"  # no fix yet in front of the bay: look again with a wider window
     DOCK = "dock"  # drive in along the bay's centre line, on the latest fix
