@@ -371,31 +371,41 @@ class BayParker:
 
     # ----- perception ------------------------------------------------------------------------
     def _perceive(self, obs, *, wide: bool = False) -> bool:
-        """Use a new scan, if there is one: add its points to the map, fit the bay. True if new."""
+        """Use a new scan, if there is one: add its points to the map, fit the bay. True if new.
+
+        A scan is read only when something uses it: the map, which plans the approach (not in the
+        bay, and not while turning fast: the scan smears), or a fit that is due.
+        """
+        tu = self.tuning
+        mapping = self._phase is not Phase.DOCK and abs(obs.odometry.w_radps) < tu.map_max_turn_radps
+        # a fit can change something only from a new view (the robot moved refit_m since the
+        # last one: odometry drifts with the distance driven), or standing in front of the bay
+        # while fewer fixes agree than docking needs (each scan's noise is new there)
+        short = self._phase in (Phase.ALIGN, Phase.SEARCH) and self.fixes.agreeing < tu.fixes_to_dock
+        if not (mapping or short or self._moved_since_fit_m(obs.pose) >= tu.refit_m):
+            return False
         scan = obs.scan
         if scan.stamp_s <= self._last_stamp:
             return False
         self._last_stamp = scan.stamp_s
-        tu = self.tuning
         pose = self.odometry_history.at(scan.stamp_s)
         points = scan.points_world(pose)
         if not len(points):
             return True
         near = np.hypot(points[:, 0] - pose[0], points[:, 1] - pose[1]) < tu.map_range_m
-        if abs(obs.odometry.w_radps) < tu.map_max_turn_radps and near.any():
+        if mapping and near.any():
             self.map.add(points[near], obs.t_s)
         range_m = float(np.hypot(*(self.bay[:2] - pose[:2])))
-        # a fit can change something only from a new view (the robot moved refit_m since the
-        # last one: odometry drifts with the distance driven), or standing in front of the bay
-        # while fewer fixes agree than docking needs (each scan's noise is new there)
-        moved_m = math.inf if self._fitted_at_W is None else float(np.hypot(*(pose[:2] - self._fitted_at_W)))
-        short = self._phase in (Phase.ALIGN, Phase.SEARCH) and self.fixes.agreeing < tu.fixes_to_dock
-        if (range_m < tu.fix_range_m or wide) and (moved_m >= tu.refit_m or short):
+        if (range_m < tu.fix_range_m or wide) and (self._moved_since_fit_m(pose) >= tu.refit_m or short):
             self._fitted_at_W = pose[:2].copy()
             fix = self.fixes.fit(points, range_m, wide=wide)
             if fix is not None:
                 self.fixes.add(obs.t_s, fix.pose, range_m)
         return True
+
+    def _moved_since_fit_m(self, pose_WR) -> float:
+        """How far [m] ``pose_WR`` is from where the robot stood at the last fit (inf before the first)."""
+        return math.inf if self._fitted_at_W is None else float(np.hypot(*(pose_WR[:2] - self._fitted_at_W)))
 
     # ----- planning --------------------------------------------------------------------------
     def _plan(self, pose, t_s: float) -> bool:
