@@ -61,6 +61,7 @@ class BayParkerTuning:
     map_cell_m: float = 0.02  # one point per cell of this size
     map_memory_s: float = 8.0  # a cell not seen again for this long is forgotten
     map_max_turn_radps: float = 0.5  # no points are added while turning faster (the scan smears)
+    map_period_s: float = 0.4  # the map takes a scan this often (every other of the LDS-01's)
     fix_range_m: float = 1.0  # the bay is fitted only from nearer than this
     fix_gate_min_m: float = 0.02  # the fit's inlier gate: 3 sigma of the LiDAR's noise, at least this
     search_window_m: float = 0.18  # until the fixes agree: the bay within +- this of the map's
@@ -329,6 +330,7 @@ class BayParker:
         self._parked_B = np.array([-footprint_centre_R(self.spec)[0], 0.0, 0.0])
         self._front_m = float(self.spec.footprint[:, 0].max())
         self._last_stamp = -math.inf
+        self._mapped_s = -math.inf  # when the map last took a scan
         self._fitted_at_W: np.ndarray | None = None  # (2,) where the robot stood at the last fit
         self._vertex = 1
         self._goal_gap_m = tu.predock_gaps_m[0]
@@ -373,11 +375,16 @@ class BayParker:
     def _perceive(self, obs, *, wide: bool = False) -> bool:
         """Use a new scan, if there is one: add its points to the map, fit the bay. True if new.
 
-        A scan is read only when something uses it: the map, which plans the approach (not in the
-        bay, and not while turning fast: the scan smears), or a fit that is due.
+        A scan is read only when something uses it: the map, which plans the approach (every
+        ``map_period_s``; not in the bay, and not while turning fast: the scan smears), or a fit
+        that is due.
         """
         tu = self.tuning
-        mapping = self._phase is not Phase.DOCK and abs(obs.odometry.w_radps) < tu.map_max_turn_radps
+        mapping = (
+            self._phase is not Phase.DOCK
+            and abs(obs.odometry.w_radps) < tu.map_max_turn_radps
+            and obs.t_s - self._mapped_s >= tu.map_period_s - 1e-9
+        )
         # a fit can change something only from a new view (the robot moved refit_m since the
         # last one: odometry drifts with the distance driven), or standing in front of the bay
         # while fewer fixes agree than docking needs (each scan's noise is new there)
@@ -395,6 +402,7 @@ class BayParker:
         near = np.hypot(points[:, 0] - pose[0], points[:, 1] - pose[1]) < tu.map_range_m
         if mapping and near.any():
             self.map.add(points[near], obs.t_s)
+            self._mapped_s = obs.t_s
         range_m = float(np.hypot(*(self.bay[:2] - pose[:2])))
         if (range_m < tu.fix_range_m or wide) and (self._moved_since_fit_m(pose) >= tu.refit_m or short):
             self._fitted_at_W = pose[:2].copy()
