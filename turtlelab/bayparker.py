@@ -6,13 +6,15 @@ Four small parts, each a class a reader can test alone, and a state machine that
 - ``PointMap``: the scan returns near the robot, one per 2 cm cell, each cell keeping its
   newest point and forgetting cells not seen again for ``map_memory_s`` (points placed by a
   drifting odometry fade instead of blocking the plan for good);
-- ``BayFixes``: the bay fitted in each scan (``turtlelab.bay.locate_bay``, all three walls
-  seen, nothing inside) and fused: every
-  fix is weighed by 1 / range^2 (the LiDAR's noise grows with range) and a fix that
-  disagrees with the best-supported group of fixes is dropped;
+- ``BayFixes``: the bay fitted in a scan from each new view, once the robot has driven
+  ``refit_m`` since the last fit (``turtlelab.bay.locate_bay``, all three walls seen, nothing
+  inside), and fused: every fix is weighed by 1 / range^2 (the LiDAR's noise grows with
+  range) and a fix that disagrees with the best-supported group of fixes is dropped;
 - ``plan_approach``: a path of straight segments to a pose in front of the entrance on a
   clearance grid of the map's points (``turtlelab.gridplan``), keeping the footprint's
   turning circle clear; if that pose lacks room on the map, nearer and farther ones are tried.
+  Every ``replan_period_s`` the path is kept if it still keeps that clearance on the grown map
+  (``path_clear``), and planned again if not.
 
 The driver steers with ``turtlelab.control.move_to`` everywhere. Two places hold its forward
 speed back, and say so: on the approach the robot turns in place while the heading error is
@@ -33,6 +35,7 @@ map for ``give_up_s``). It never docks without a fix.
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, field, fields
 from enum import Enum
 
@@ -46,7 +49,7 @@ from .frames import PoseHistory, compose, relative_pose, wrap_angle
 from .gridplan import ClearanceGrid, NoPathError, plan_path
 from .spec import BURGER, LAB_LIMITS, LidarSpec, Limits, RobotSpec, given_lidar, modelled_lidar
 
-__all__ = ["BayParker", "BayParkerTuning", "Phase", "PointMap", "BayFixes", "plan_approach", "footprint_centre_R"]
+__all__ = ["BayParker", "BayParkerTuning", "Phase", "PointMap", "BayFixes", "plan_approach", "approach_grid", "approach_clearance_m", "path_clear", "footprint_centre_R"]
 
 
 @dataclass(frozen=True)
@@ -58,6 +61,7 @@ class BayParkerTuning:
     map_cell_m: float = 0.02  # one point per cell of this size
     map_memory_s: float = 8.0  # a cell not seen again for this long is forgotten
     map_max_turn_radps: float = 0.5  # no points are added while turning faster (the scan smears)
+    map_period_s: float = 0.4  # the map takes a scan this often (every other of the LDS-01's)
     fix_range_m: float = 1.0  # the bay is fitted only from nearer than this
     fix_gate_min_m: float = 0.02  # the fit's inlier gate: 3 sigma of the LiDAR's noise, at least this
     search_window_m: float = 0.18  # until the fixes agree: the bay within +- this of the map's
@@ -71,6 +75,7 @@ class BayParkerTuning:
     fix_agree_rad: float = 0.06
     fixes_kept: int = 12  # the latest fixes fused
     fixes_to_dock: int = 3  # agreeing fixes needed before docking
+    refit_m: float = 0.05  # the bay is fitted again once the robot has moved this far (a new view)
     fix_near_range_m: float = 0.3  # fixes nearer than this weigh as if from this range
     # --- planning
     cell_m: float = 0.025  # clearance grid
@@ -80,7 +85,7 @@ class BayParkerTuning:
     # robot front to entrance, the first that has room on the map; the far ones are viewpoints:
     # from straight in front, all three walls show and the fixes can correct the map
     predock_gaps_m: tuple[float, ...] = (0.20, 0.15, 0.26, 0.10, 0.40, 0.60)
-    replan_period_s: float = 2.0
+    replan_period_s: float = 2.0  # the path is checked against the grown map this often
     replan_goal_shift_m: float = 0.02  # replan when the pre-dock pose moved this much
     give_up_s: float = 15.0  # no safe path on the map for this long: "no path"
     # --- driving
@@ -120,7 +125,7 @@ class Phase(Enum):
     """The parker's states, in the order a park goes through them."""
 
     LOOK = "look"  # stand still for a few scans, then plan
-    DRIVE = "drive"  # follow the planned path to the pre-dock pose, replanning as the map grows
+    DRIVE = "drive"  # follow the planned path to the pre-dock pose, replanning when the map closes in on it
     ALIGN = "align"  # face the bay, collect agreeing fixes from close by
     SEARCH = "search"  # no fix yet in front of the bay: look again with a wider window
     DOCK = "dock"  # drive in along the bay's centre line, on the latest fix
@@ -137,23 +142,34 @@ def footprint_centre_R(spec: RobotSpec) -> np.ndarray:
 
 class PointMap:
     """Scan returns in the odometry frame, one per ``cell_m`` cell; a cell keeps its newest point
-    and is forgotten when not seen again for ``memory_s``."""
+    and is forgotten when not seen again for ``memory_s``.
+
+    ``add`` only keeps each scan's points; the map is merged when ``points`` is read (the
+    planner reads it every few seconds, the scans come five times a second): the scans of
+    the last ``memory_s``, newest first, one point per cell, the first of each cell's.
+    """
 
     def __init__(self, cell_m: float = 0.02, memory_s: float = 8.0):
         self.cell_m, self.memory_s = cell_m, memory_s
-        self.points = np.zeros((0, 2))
-        self._keys = np.zeros(0, dtype=np.int64)
-        self._seen_s = np.zeros(0)
+        self._scans: deque[tuple[float, np.ndarray]] = deque()  # (t_s, points (n, 2)), oldest first
+        self._merged: np.ndarray | None = np.zeros((0, 2))
 
     def add(self, points_W, t_s: float) -> None:
-        cells = np.floor(points_W / self.cell_m).astype(np.int64)
-        keys = np.concatenate([(cells[:, 0] << 32) + cells[:, 1], self._keys])
-        points = np.concatenate([points_W, self.points])
-        seen = np.concatenate([np.full(len(points_W), t_s), self._seen_s])
-        # the new points come first: np.unique keeps each key's first, the newest
-        _, first = np.unique(keys, return_index=True)
-        fresh = first[seen[first] >= t_s - self.memory_s]
-        self._keys, self.points, self._seen_s = keys[fresh], points[fresh], seen[fresh]
+        self._scans.append((t_s, np.asarray(points_W, dtype=float).reshape(-1, 2)))
+        while self._scans[0][0] < t_s - self.memory_s:
+            self._scans.popleft()
+        self._merged = None
+
+    @property
+    def points(self) -> np.ndarray:
+        """(n, 2) the newest point of each cell seen in the last ``memory_s``, in the order of their cells."""
+        if self._merged is None:
+            points = np.concatenate([p for _, p in reversed(self._scans)])
+            cells = np.floor(points / self.cell_m).astype(np.int64)
+            # np.unique keeps each cell's first point: the newest
+            _, first = np.unique((cells[:, 0] << 32) + cells[:, 1], return_index=True)
+            self._merged = points[first]
+        return self._merged
 
 
 class BayFixes:
@@ -226,21 +242,44 @@ class BayFixes:
         self.estimate = np.array([*(w @ self.poses[:, :2]), wrap_angle(theta)])
 
 
-def plan_approach(points_W, pose_WR, goal_WR, spec: RobotSpec, tuning: BayParkerTuning) -> np.ndarray:
-    """(k, 2) a path of straight segments from ``pose_WR`` to ``goal_WR`` on the points' clearance grid.
-
-    The path keeps the footprint's turning circle plus ``margin_m`` clear; where the robot
-    stands after a stop close to something it may lack that, so the plan takes what the robot
-    has there, never less than the turning circle plus ``min_margin_m``. Raises NoPathError.
-    """
-    corners = np.array([pose_WR[:2], goal_WR[:2]])
-    extent = np.concatenate([points_W, corners])
+def approach_grid(points_W, pose_WR, goal_WR, spec: RobotSpec, tuning: BayParkerTuning) -> tuple[ClearanceGrid, float]:
+    """(the clearance grid of the points and the robot's and goal's surroundings, the clearance an
+    approach keeps [m]: ``approach_clearance_m``). The grid reaches ``grid_pad_m`` beyond them all."""
+    extent = np.concatenate([points_W, [pose_WR[:2], goal_WR[:2]]])
     lo, hi = extent.min(axis=0) - tuning.grid_pad_m, extent.max(axis=0) + tuning.grid_pad_m
     grid = ClearanceGrid.from_points(points_W, (*lo, *hi), tuning.cell_m)
+    return grid, approach_clearance_m(grid, pose_WR, spec, tuning)
+
+
+def approach_clearance_m(grid: ClearanceGrid, pose_WR, spec: RobotSpec, tuning: BayParkerTuning) -> float:
+    """The clearance an approach from ``pose_WR`` keeps [m]: the footprint's turning circle plus
+    ``margin_m``; where the robot stands after a stop close to something it may lack that, so it
+    takes what the robot has there, never less than the turning circle plus ``min_margin_m``."""
     floor = spec.bounding_radius_m + tuning.min_margin_m
     here = float(grid.clearance_at(pose_WR[:2])[0]) - 1e-6
-    required = max(floor, min(spec.bounding_radius_m + tuning.margin_m, here))
-    return plan_path(grid, pose_WR[:2], goal_WR[:2], required)
+    return max(floor, min(spec.bounding_radius_m + tuning.margin_m, here))
+
+
+def plan_approach(points_W, pose_WR, goal_WR, spec: RobotSpec, tuning: BayParkerTuning) -> np.ndarray:
+    """(k, 2) a path of straight segments from ``pose_WR`` to ``goal_WR`` keeping the clearance of
+    ``approach_grid`` on the points' grid. Raises NoPathError."""
+    grid, required_m = approach_grid(points_W, pose_WR, goal_WR, spec, tuning)
+    return plan_path(grid, pose_WR[:2], goal_WR[:2], required_m)
+
+
+def path_clear(points_W, pose_WR, path_W, spec: RobotSpec, tuning: BayParkerTuning) -> bool:
+    """True when the path (k, 2) from ``pose_WR`` on to its end keeps the clearance a new plan would
+    (``approach_clearance_m``): the map has not closed in on it.
+
+    Only points within that clearance of the path can block it, so the grid covers the path's
+    bounding box and the full clearance beyond (plus two cells), not the whole map.
+    """
+    ahead = np.vstack([pose_WR[:2], path_W])  # the segments still to drive
+    reach_m = spec.bounding_radius_m + tuning.margin_m + 2.0 * tuning.cell_m
+    lo, hi = ahead.min(axis=0) - reach_m, ahead.max(axis=0) + reach_m
+    grid = ClearanceGrid.from_points(points_W, (*lo, *hi), tuning.cell_m)
+    required_m = approach_clearance_m(grid, pose_WR, spec, tuning)
+    return bool(np.all(grid.segments_clear(ahead[:-1], ahead[1:], required_m)))
 
 
 _NEXT = object()  # a phase handed over to the next one within the same step
@@ -291,7 +330,8 @@ class BayParker:
         self._parked_B = np.array([-footprint_centre_R(self.spec)[0], 0.0, 0.0])
         self._front_m = float(self.spec.footprint[:, 0].max())
         self._last_stamp = -math.inf
-        self._scans = 0
+        self._mapped_s = -math.inf  # when the map last took a scan
+        self._fitted_at_W: np.ndarray | None = None  # (2,) where the robot stood at the last fit
         self._vertex = 1
         self._goal_gap_m = tu.predock_gaps_m[0]
         self._planned_for: np.ndarray | None = None
@@ -333,29 +373,47 @@ class BayParker:
 
     # ----- perception ------------------------------------------------------------------------
     def _perceive(self, obs, *, wide: bool = False) -> bool:
-        """Use a new scan, if there is one: add its points to the map, fit the bay. True if new."""
+        """Use a new scan, if there is one: add its points to the map, fit the bay. True if new.
+
+        A scan is read only when something uses it: the map, which plans the approach (every
+        ``map_period_s``; not in the bay, and not while turning fast: the scan smears), or a fit
+        that is due.
+        """
+        tu = self.tuning
+        mapping = (
+            self._phase is not Phase.DOCK
+            and abs(obs.odometry.w_radps) < tu.map_max_turn_radps
+            and obs.t_s - self._mapped_s >= tu.map_period_s - 1e-9
+        )
+        # a fit can change something only from a new view (the robot moved refit_m since the
+        # last one: odometry drifts with the distance driven), or standing in front of the bay
+        # while fewer fixes agree than docking needs (each scan's noise is new there)
+        short = self._phase in (Phase.ALIGN, Phase.SEARCH) and self.fixes.agreeing < tu.fixes_to_dock
+        if not (mapping or short or self._moved_since_fit_m(obs.pose) >= tu.refit_m):
+            return False
         scan = obs.scan
         if scan.stamp_s <= self._last_stamp:
             return False
         self._last_stamp = scan.stamp_s
-        tu = self.tuning
         pose = self.odometry_history.at(scan.stamp_s)
         points = scan.points_world(pose)
         if not len(points):
             return True
         near = np.hypot(points[:, 0] - pose[0], points[:, 1] - pose[1]) < tu.map_range_m
-        if abs(obs.odometry.w_radps) < tu.map_max_turn_radps and near.any():
+        if mapping and near.any():
             self.map.add(points[near], obs.t_s)
-        self._scans += 1
+            self._mapped_s = obs.t_s
         range_m = float(np.hypot(*(self.bay[:2] - pose[:2])))
-        # on the way and in the bay, once the fixes agree, a fit from every other scan is enough
-        # (odometry barely drifts in 0.4 s); standing in front of the bay, every one
-        every_other = self._phase in (Phase.DRIVE, Phase.DOCK) and self.fixes.agreeing >= tu.fixes_to_dock
-        if (range_m < tu.fix_range_m or wide) and not (every_other and self._scans % 2):
+        if (range_m < tu.fix_range_m or wide) and (self._moved_since_fit_m(pose) >= tu.refit_m or short):
+            self._fitted_at_W = pose[:2].copy()
             fix = self.fixes.fit(points, range_m, wide=wide)
             if fix is not None:
                 self.fixes.add(obs.t_s, fix.pose, range_m)
         return True
+
+    def _moved_since_fit_m(self, pose_WR) -> float:
+        """How far [m] ``pose_WR`` is from where the robot stood at the last fit (inf before the first)."""
+        return math.inf if self._fitted_at_W is None else float(np.hypot(*(pose_WR[:2] - self._fitted_at_W)))
 
     # ----- planning --------------------------------------------------------------------------
     def _plan(self, pose, t_s: float) -> bool:
@@ -407,8 +465,15 @@ class BayParker:
         if fresh:
             goal = self.predock_pose()
             moved = self._planned_for is None or np.hypot(*(goal[:2] - self._planned_for[:2])) > tu.replan_goal_shift_m
-            if self.path is None or moved or obs.t_s - self._planned_at > tu.replan_period_s:
+            if self.path is None or moved:
                 self._plan(pose, obs.t_s)
+            elif obs.t_s - self._planned_at > tu.replan_period_s:
+                # the map grew: keep the path while it stays clear, unless a nearer pre-dock pose may have room now
+                preferred = self._goal_gap_m == tu.predock_gaps_m[0]
+                if preferred and path_clear(self.map.points, pose, self.path[self._vertex :], self.spec, tu):
+                    self._planned_at = obs.t_s
+                else:
+                    self._plan(pose, obs.t_s)
         if self.path is None:  # no safe path on the map so far: stand, look, try again on the next scan
             if obs.t_s - self._blocked_since > tu.give_up_s:
                 return self._fail(obs, "no path", waited_s=tu.give_up_s, reason=self.plan_error)
