@@ -138,6 +138,30 @@ def test_a_sleep_after_a_long_computation_waits_for_the_clock_still_queued():
     late.join()
 
 
+def test_a_sleeper_is_woken_when_its_time_comes_and_not_before():
+    """/clock comes 100 times a simulated second: a sleeper waits for its own time, however many messages pass."""
+    from turtlelab.robot.clock import SimClock
+
+    clock = SimClock()
+    clock.on_message({"clock": {"sec": 10, "nanosec": 0}})
+    woken = threading.Event()
+    sleeper = threading.Thread(target=lambda: (clock.sleep(0.1, timeout_s=5.0), woken.set()))
+    sleeper.start()
+    time.sleep(0.05)  # the sleeper is waiting
+    for step in range(1, 10):  # 10.01 ... 10.09: not yet
+        clock.on_message({"clock": {"sec": 10, "nanosec": 10_000_000 * step}})
+    assert not woken.wait(0.1)
+    clock.on_message({"clock": {"sec": 10, "nanosec": 100_000_000}})
+    assert woken.wait(1.0)
+    sleeper.join()
+    # a waiter that gave up (the keeper's wall cap on a frozen clock, or a stop) leaves nothing behind
+    stop = threading.Event()
+    clock.wait(stop, 1.0, wall_cap_s=0.05)
+    stop.set()
+    clock.wait(stop, 1.0)
+    assert clock._waiters == []
+
+
 def test_use_sim_time_can_be_refused_or_required(make_robot):
     assert not make_robot(FakeLink(clock_rate=RATE), use_sim_time=False).follows_sim_time
     with pytest.raises(RobotConnectionError, match="publishes no /clock"):
