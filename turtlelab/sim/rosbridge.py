@@ -93,7 +93,10 @@ def resolve_name(name: str) -> str:
 
 def encode(message: dict[str, Any]) -> str:
     """One protocol message as JSON text, NaN and inf as null."""
-    return json.dumps(jsonable(message), allow_nan=False, separators=(",", ":"))
+    try:  # most messages hold no NaN or inf: the encoder finds out without a copy of the message
+        return json.dumps(message, allow_nan=False, separators=(",", ":"))
+    except ValueError:
+        return json.dumps(jsonable(message), allow_nan=False, separators=(",", ":"))
 
 
 COMPRESSIONS = ("none", "cbor", "cbor-raw")
@@ -209,31 +212,28 @@ class Graph:
     def publish(self, topic: str, message: dict[str, Any]) -> None:
         """Deliver ``message`` on ``topic`` to the robot (if it listens) and every subscribed client.
 
-        Each compression is encoded once per message, whoever asked for it.
+        Each compression is encoded once per message, whoever asked for it, and only when a
+        subscription sends it: a throttled subscription skips most of a fast topic (the IMU's
+        200 Hz, four times as many a wall second at four times real time), and those are never encoded.
         """
         t = self.topics[topic]
         if t.on_message is not None:
             t.on_message(message)
-        frames: dict[str, str | bytes | None] = {}
+        frames: dict[str, _Frame] = {}
         for subscription in list(t.subscribers.values()):
             compression = subscription.compression
             if compression not in frames:
-                try:
-                    frames[compression] = self._frame(t, message, compression)
-                except Exception as error:  # a message the encoder cannot take: the others still go out
-                    self.logger.error("publish %s: cannot encode for compression %s: %s: %s", topic, compression, type(error).__name__, one_line(str(error))[:200])
-                    frames[compression] = None
-            if frames[compression] is not None:
-                subscription.offer(frames[compression])
+                frames[compression] = _Frame(self, t, message, compression, self.clock() if compression == "cbor-raw" else 0.0)
+            subscription.offer(frames[compression])
 
-    def _frame(self, topic: _Topic, message: dict[str, Any], compression: str) -> str | bytes:
-        """The publish message of ``message`` on ``topic`` as a client asked for it: JSON text, CBOR, or CBOR of the serialised bytes."""
+    def _frame(self, topic: _Topic, message: dict[str, Any], compression: str, published_s: float) -> str | bytes:
+        """The publish message of ``message`` on ``topic`` as a client asked for it: JSON text, CBOR, or CBOR of the serialised bytes (stamped ``published_s``)."""
         if compression == "cbor":
             return encode_cbor({"op": "publish", "topic": topic.name, "msg": cbor_values(message, topic.type, self.profile)})
         if compression == "cbor-raw":
             from ..ros.serialization import serialize
 
-            secs, nsecs = stamp_message(self.clock(), self.profile).values()
+            secs, nsecs = stamp_message(published_s, self.profile).values()
             raw = {"secs": secs, "nsecs": nsecs, "bytes": serialize(message, topic.type, self.profile)}
             return encode_cbor({"op": "publish", "topic": topic.name, "msg": raw})
         return encode({"op": "publish", "topic": topic.name, "msg": message})
@@ -315,6 +315,29 @@ class Graph:
             self.topics.pop(topic.name, None)
 
 
+class _Frame:
+    """One message on one topic as one compression writes it, encoded the first time a subscription sends it."""
+
+    __slots__ = ("graph", "topic", "message", "compression", "published_s", "_encoded", "_done")
+
+    def __init__(self, graph: Graph, topic: _Topic, message: dict[str, Any], compression: str, published_s: float):
+        self.graph, self.topic, self.message, self.compression, self.published_s = graph, topic, message, compression, published_s
+        self._encoded: str | bytes | None = None
+        self._done = False
+
+    def encoded(self) -> str | bytes | None:
+        """The frame's text or bytes; None (said once in the log) for a message the encoder cannot take."""
+        if not self._done:
+            self._done = True
+            try:
+                self._encoded = self.graph._frame(self.topic, self.message, self.compression, self.published_s)
+            except Exception as error:  # a message the encoder cannot take: the others still go out
+                self.graph.logger.error(
+                    "publish %s: cannot encode for compression %s: %s: %s", self.topic.name, self.compression, type(error).__name__, one_line(str(error))[:200]
+                )
+        return self._encoded
+
+
 # ----- one client -----------------------------------------------------------------------------------
 class _Subscription:
     """One client's subscriptions to one topic: throttling and queueing as rosbridge does."""
@@ -325,7 +348,7 @@ class _Subscription:
         self.compression = "none"  # "none" (JSON text), "cbor" or "cbor-raw" (binary frames)
         self.throttle_s = 0.0
         self.queue_length = 0
-        self.queue: collections.deque[str | bytes] = collections.deque()
+        self.queue: collections.deque[_Frame] = collections.deque()
         self.last_sent = -float("inf")
         self.flush_scheduled = False
 
@@ -335,18 +358,23 @@ class _Subscription:
         # the newest queue_length messages wait for the window to open; none without a queue
         self.queue = collections.deque(self.queue, maxlen=self.queue_length) if self.queue_length else collections.deque()
 
-    def offer(self, text: str | bytes) -> None:
+    def offer(self, frame: _Frame) -> None:
         if self.queue_length == 0:
             # no queue: a message inside the throttle window is dropped
             now = time.monotonic()
             if now - self.last_sent >= self.throttle_s:
                 self.last_sent = now
-                self.session.send(text)
+                self._send(frame)
             return
         # a queue: the newest queue_length messages wait their turn, oldest first, one per window;
         # a message never overtakes an older one still waiting (a late timer under load must not reorder)
-        self.queue.append(text)
+        self.queue.append(frame)
         self._drain()
+
+    def _send(self, frame: _Frame) -> None:
+        encoded = frame.encoded()
+        if encoded is not None:
+            self.session.send(encoded)
 
     def flush(self) -> None:
         self.flush_scheduled = False
@@ -358,7 +386,7 @@ class _Subscription:
         now = time.monotonic()
         if self.queue and now - self.last_sent >= self.throttle_s:
             self.last_sent = now
-            self.session.send(self.queue.popleft())
+            self._send(self.queue.popleft())
         if self.queue and not self.flush_scheduled:
             self.flush_scheduled = True
             self.session.graph.call_later(self.last_sent + self.throttle_s - now, self.flush)
