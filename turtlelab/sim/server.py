@@ -257,7 +257,11 @@ class VirtualTurtleBot:
         self._loop = loop
         self._stop_event = asyncio.Event()
         self._graph = self._build_graph(loop)
-        async with serve(self._handle_client, self.host, self._requested_port, max_size=16 * 2**20, close_timeout=_CLOSE_GRACE_S) as server:
+        # no permessage-deflate, as rosbridge_server (its use_compression is False): on a local socket compressing
+        # every frame costs both ends CPU for nothing
+        async with serve(
+            self._handle_client, self.host, self._requested_port, max_size=16 * 2**20, close_timeout=_CLOSE_GRACE_S, compression=None
+        ) as server:
             self._port = server.sockets[0].getsockname()[1]
             self._node.epoch_s = time.time() - self._node.sim_s
             clock = asyncio.create_task(
