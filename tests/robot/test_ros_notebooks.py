@@ -4,8 +4,8 @@ Each lab runs under nbval in a fresh kernel with only the environment switched (
 ``ros_labs.py``). The virtual robot runs faster than real time and publishes /clock; the ros
 backend follows it, so the labs' runs, sleeps and safety limits are in the robot's time.
 Which world, profile and rate each lab runs with, and why: ``ros_lab_table.py`` (the
-benchmark ``benchmarks/bench_labs_ros.py`` runs the same table). The labs 02-04 run on Noetic
-as well: ``test_ros_notebooks_noetic.py``. Labs 01 and 03 run with the LDS-02: a lab passes only
+benchmark ``benchmarks/bench_labs_ros.py`` runs the same table). The labs that drive (02-04, 06,
+07) run on Noetic as well: ``test_ros_notebooks_noetic.py`` and ``test_ros_notebooks_parking.py``. Labs 01 and 03 run with the LDS-02: a lab passes only
 if nothing in it assumes 360 beams, 1 deg steps, 5 Hz or a 3.5 m range.
 """
 

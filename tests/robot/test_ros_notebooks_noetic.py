@@ -1,10 +1,7 @@
-"""The labs that drive (02-04), on the ros backend against a Noetic (ROS 1) virtual TurtleBot3 in simulated time.
+"""The labs that drive (02-04, 07; 06 in test_ros_notebooks_parking.py), on the ros backend against a Noetic (ROS 1) virtual TurtleBot3 in simulated time.
 
 As ``test_ros_notebooks.py`` (its own file, so the suite's two workers share the labs):
 ROS 1 messages and stamps, the firmware's 0.5 s command timeout (in the robot's time too).
-Labs 06 and 07 are left out: at the twice real time they need, their runs would add about
-three minutes of a worker's time to the suite (lab 06 alone 65-100 s) for code paths the three
-labs here already take on ROS 1 (the same client, messages and firmware); both run over ROS 2.
 """
 
 from __future__ import annotations
@@ -19,7 +16,7 @@ from ros_labs import check_lab  # noqa: E402
 pytestmark = pytest.mark.slow  # whole labs over ROS: the full suite runs them, the newest interpreter's unit run does not
 
 
-@pytest.mark.parametrize("name", NOETIC_LABS)
+@pytest.mark.parametrize("name", [name for name in NOETIC_LABS if name != "06_parking.ipynb"])
 def test_lab_runs_unchanged_on_noetic(name, tmp_path):
     lab = NOETIC_LABS[name]
     check_lab(name, lab.world, tmp_path, profile=lab.profile, real_time_factor=lab.real_time_factor, ground_truth=lab.ground_truth)

@@ -1,4 +1,4 @@
-"""Lab 06 on the ros backend, against the virtual TurtleBot3 at twice real time (ROS 2).
+"""Lab 06 on the ros backend, against the virtual TurtleBot3 at twice real time (ROS 2, and ROS 1: Noetic).
 
 As ``test_ros_notebooks.py`` (its own file, so the suite's two workers share the labs): the
 lab's four parks drive the robot over ROS, each judged on the simulator's ground truth asked
@@ -14,13 +14,16 @@ import pytest
 
 pytest.importorskip("roslibpy", reason="the ros backend needs roslibpy (the ros extra)")
 pytest.importorskip("nbval", reason="notebooks run under nbval (the test extra)")
-from ros_lab_table import ROS2_LABS  # noqa: E402
+from ros_lab_table import NOETIC_LABS, ROS2_LABS  # noqa: E402
 from ros_labs import check_lab  # noqa: E402
 
 pytestmark = pytest.mark.slow  # whole labs over ROS: the full suite runs them, the newest interpreter's unit run does not
 
 
-def test_the_parking_lab_runs_unchanged_on_the_ros_backend(tmp_path):
+# Noetic's lab 06 sits here, not in test_ros_notebooks_noetic.py: the suite's workers take a file each,
+# and the two parking labs (about a minute each) make a file as long as either of the other two
+@pytest.mark.parametrize("table", [ROS2_LABS, NOETIC_LABS], ids=["ros2", "noetic"])
+def test_the_parking_lab_runs_unchanged_on_the_ros_backend(table, tmp_path):
     name = "06_parking.ipynb"
-    lab = ROS2_LABS[name]
+    lab = table[name]
     check_lab(name, lab.world, tmp_path, profile=lab.profile, real_time_factor=lab.real_time_factor, ground_truth=lab.ground_truth)
