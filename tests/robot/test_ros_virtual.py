@@ -256,3 +256,24 @@ def test_a_frozen_robot_is_a_stale_sensor_then_a_dead_link():
         server.kill()
         server.wait(timeout=10)
         server.stdout.close()
+
+
+def test_a_throttled_subscription_leaves_the_messages_it_skips_unencoded(serve, connect):
+    """The backend asks for /imu at most every 20 ms; Noetic's IMU publishes 200 Hz, 800 a wall second at four times real time."""
+    bot = serve(profile="noetic")
+    robot = connect(bot)
+    encoded, frame = [], bot._graph._frame
+
+    def counting_frame(topic, message, compression, published_s):
+        encoded.append(topic.name)
+        return frame(topic, message, compression, published_s)
+
+    bot._graph._frame = counting_frame
+    stamps, deadline = set(), time.monotonic() + 1.0
+    while time.monotonic() < deadline:
+        stamps.add(robot.imu().stamp_s)
+        time.sleep(0.005)
+    imu_frames = encoded.count("/imu")
+    # what went out is encoded (at most one per 20 ms window, and the readings are fresh), nothing more
+    assert len(stamps) >= 20, f"only {len(stamps)} /imu readings in 1 s"
+    assert imu_frames <= 1.0 / 0.020 + 5, f"{imu_frames} /imu frames encoded in 1 s for a subscription throttled to 20 ms"
