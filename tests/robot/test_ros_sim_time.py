@@ -154,12 +154,15 @@ def test_a_sleeper_is_woken_when_its_time_comes_and_not_before():
     clock.on_message({"clock": {"sec": 10, "nanosec": 100_000_000}})
     assert woken.wait(1.0)
     sleeper.join()
-    # a waiter that gave up (the keeper's wall cap on a frozen clock, or a stop) leaves nothing behind
+    # a waiter gives up at its wall cap (the keeper on a frozen clock) or when stopped, its time not come
     stop = threading.Event()
+    started_s = time.monotonic()
     clock.wait(stop, 1.0, wall_cap_s=0.05)
+    assert 0.05 <= time.monotonic() - started_s < 1.0
     stop.set()
-    clock.wait(stop, 1.0)
-    assert clock._waiters == []
+    started_s = time.monotonic()
+    clock.wait(stop, 1.0, wall_cap_s=5.0)
+    assert time.monotonic() - started_s < 1.0
 
 
 def test_use_sim_time_can_be_refused_or_required(make_robot):

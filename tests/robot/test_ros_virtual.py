@@ -258,17 +258,19 @@ def test_a_frozen_robot_is_a_stale_sensor_then_a_dead_link():
         server.stdout.close()
 
 
-def test_a_throttled_subscription_leaves_the_messages_it_skips_unencoded(serve, connect):
+def test_a_throttled_subscription_leaves_the_messages_it_skips_unencoded(serve, connect, monkeypatch):
     """The backend asks for /imu at most every 20 ms; Noetic's IMU publishes 200 Hz, 800 a wall second at four times real time."""
+    from turtlelab.sim import rosbridge
+
     bot = serve(profile="noetic")
     robot = connect(bot)
-    encoded, frame = [], bot._graph._frame
+    encoded, encode = [], rosbridge.encode
 
-    def counting_frame(topic, message, compression, published_s):
-        encoded.append(topic.name)
-        return frame(topic, message, compression, published_s)
+    def counting_encode(message):
+        encoded.append(message.get("topic"))
+        return encode(message)
 
-    bot._graph._frame = counting_frame
+    monkeypatch.setattr(rosbridge, "encode", counting_encode)
     stamps, deadline = set(), time.monotonic() + 1.0
     while time.monotonic() < deadline:
         stamps.add(robot.imu().stamp_s)
