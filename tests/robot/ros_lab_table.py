@@ -17,7 +17,9 @@ either ROS; the scan matching that steers lab 07 keeps it at twice real time too
 and 03 keep theirs on ROS 2 for their tight claims, and hold at four times on Noetic. Lab 04's
 claims over ROS are that the robot stands on its mark and drives the square's corners (its
 EKF's bounds are judged on the simulator, see ``ground_truth``): it runs at eight times real
-time, and its sleep, deadman and stale sensors count the robot's seconds there too.
+time on ROS 2. On Noetic it runs at four: the server steps twice as often there (its IMU's 200 Hz),
+and at eight times, in a suite run on a machine loaded to 7-8, the robot lost the course's first
+corner.
 ``ground_truth``: the lab's guarded judgements read the simulator's truth over ROS
 (and each ``connect`` carries the robot to the lab's start); elsewhere (lab 01's scan-to-wall
 check, lab 04's EKF bounds, tuned on the simulator backend's zero latency) they are skipped as
@@ -55,9 +57,9 @@ ROS2_LABS = {
     "07_mapping.ipynb": RosLab("parking", "humble", 2.0, True),
 }
 
-# the labs that drive, on ROS 1 with the LDS-01, each at its ROS 2 rate but 02 and 03 (their claims hold at 4x there)
+# the labs that drive, on ROS 1 with the LDS-01, at their ROS 2 rate but 02 and 03 (their claims hold at 4x there) and 04 (4x: see above)
 NOETIC_LABS = {
-    name: replace(lab, profile="noetic", real_time_factor=4.0 if name in ("02_move_to.ipynb", "03_square.ipynb") else lab.real_time_factor, lidar="lds01")
+    name: replace(lab, profile="noetic", real_time_factor=4.0 if name in ("02_move_to.ipynb", "03_square.ipynb", "04_ekf.ipynb") else lab.real_time_factor, lidar="lds01")
     for name, lab in ROS2_LABS.items()
     if name in ("02_move_to.ipynb", "03_square.ipynb", "04_ekf.ipynb", "06_parking.ipynb", "07_mapping.ipynb")
 }
