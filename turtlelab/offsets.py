@@ -71,14 +71,18 @@ def closest_point(scan: Scan, fov_rad: tuple[float, float] = (-np.pi / 2, np.pi 
         points = scan.points_sensor()
     else:
         raise unknown_name_error("frame", frame, ("robot", "sensor"))
-    beams = np.flatnonzero(scan.valid)
-    bearing = np.arctan2(points[:, 1], points[:, 0])
-    inside = (bearing > lo) & (bearing < hi)
-    if not inside.any():
+    if not len(points):
         return None
-    distance = np.hypot(points[:, 0], points[:, 1])
-    k = np.flatnonzero(inside)[np.argmin(distance[inside])]
-    return ClosestPoint(float(distance[k]), points[k].copy(), float(bearing[k]), int(beams[k]))
+    x, y = points.T
+    bearing = np.arctan2(y, x)
+    inside = (bearing > lo) & (bearing < hi)
+    # the nearest point inside: points outside the field of view count as infinitely far
+    distance = np.where(inside, np.hypot(x, y), np.inf)
+    k = int(np.argmin(distance))
+    if not inside[k]:
+        return None
+    beam = int(np.flatnonzero(scan.valid)[k])  # the k-th valid beam
+    return ClosestPoint(float(distance[k]), points[k].copy(), float(bearing[k]), beam)
 
 
 @dataclass(frozen=True)

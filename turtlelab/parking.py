@@ -27,7 +27,7 @@ from .bayparker import BayParker, BayParkerTuning
 from .control import Gains, move_to
 from .errors import ConfigError, unknown_name_error
 from .geometry import polyline_distance_m
-from .offsets import OFFSET_RULES, SearchBox, scan_offset
+from .offsets import OFFSET_RULES, SearchBox, closest_point, offset_for
 from .spec import LAB_LIMITS, Limits
 
 __all__ = ["ReportParker", "BayParker", "BayParkerTuning", "report_path", "path_divergence_m"]
@@ -108,6 +108,7 @@ class ReportParker:
         self.segment = 0
         self.offsets: list[tuple[float, float, bool]] = []
         self._stop_until: float | None = None
+        self._scan_seen = self._closest = None  # the last scan and its closest point in front (closest_point)
 
     @property
     def goal(self) -> np.ndarray:
@@ -134,7 +135,10 @@ class ReportParker:
             return 0.0, 0.0
 
         parking_mode = bool(np.hypot(*(pose[:2] - self.goal)) < self.parking_radius_m)
-        offset = scan_offset(obs.scan, self.box, parking_mode=parking_mode, rule=self.rule)
+        scan = obs.scan
+        if scan is not self._scan_seen:  # a new scan: a control period is often shorter than a revolution
+            self._scan_seen, self._closest = scan, closest_point(scan)
+        offset = offset_for(self._closest, self.box, parking_mode=parking_mode, rule=self.rule)  # scan_offset's answer
         carrot_s = max(s, 0.0) + self.lookahead_m
         ahead = a + e * min(carrot_s, length) / length  # the point ahead on the path
         if self.shift_target is None:

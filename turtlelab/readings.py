@@ -121,20 +121,35 @@ class Scan:
     @property
     def valid(self) -> np.ndarray:
         """(n,) True where the beam returned a range inside [range_min, range_max]."""
+        return self._valid.copy()
+
+    @functools.cached_property
+    def _valid(self) -> np.ndarray:
+        """``valid``, computed once per scan (read-only: the ranges never change).
+
+        range_min >= 0 and range_max are finite, so the window alone rejects 0.0 below
+        range_min, NaN (every comparison with it is False) and +-inf.
+        """
         r = self.ranges_m
-        with np.errstate(invalid="ignore"):
-            return np.isfinite(r) & (r >= self.range_min_m) & (r <= self.range_max_m)
+        ok = (r >= self.range_min_m) & (r <= self.range_max_m)
+        ok.setflags(write=False)
+        return ok
 
     def points_sensor(self) -> np.ndarray:
         """(k, 2) valid returns as points in the sensor frame [m]."""
-        ok = self.valid
+        ok = self._valid
         cos_a, sin_a = _beam_directions(self.angle_min_rad, self.angle_increment_rad, self.ranges_m.size)
         r = self.ranges_m[ok]
-        return np.column_stack([r * cos_a[ok], r * sin_a[ok]])
+        points = np.empty((r.size, 2))
+        np.multiply(r, cos_a[ok], out=points[:, 0])
+        np.multiply(r, sin_a[ok], out=points[:, 1])
+        return points
 
     def points_robot(self) -> np.ndarray:
         """(k, 2) valid returns in the robot frame [m] (sensor points shifted by the mount offset)."""
-        return self.points_sensor() + np.asarray(self.lidar_offset_R, dtype=float)
+        points = self.points_sensor()
+        points += self.lidar_offset_R
+        return points
 
     def points_world(self, pose_WR) -> np.ndarray:
         """(k, 2) valid returns in the world frame, seen from the robot pose ``pose_WR`` [m]."""
