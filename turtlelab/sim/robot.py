@@ -126,12 +126,12 @@ class _Normals:
 
 
 class _ClearanceGrid:
-    """Lower bounds on the clearance of every point of a world, one per cell of a square grid.
+    """Bounds on the clearance of every point of a world, one pair per cell of a square grid.
 
     The clearance (``footprint.clearance_m``) is a distance, so it changes no faster than the
-    point: every point of a cell with centre c and half diagonal r has a clearance of at least
-    clearance(c) - r. The grid covers the world's bounds; points outside it get -inf (no bound).
-    Computed once per world, in one call for all centres.
+    point: every point of a cell with centre c and half diagonal r has a clearance between
+    clearance(c) - r and clearance(c) + r. The grid covers the world's bounds; points outside
+    it get -inf and +inf (no bound). Computed once per world, in one call for all centres.
     """
 
     def __init__(self, world: World):
@@ -144,14 +144,24 @@ class _ClearanceGrid:
         centres_y = y_min + (np.arange(self._ny) + 0.5) * cell_m
         centres = np.stack(np.meshgrid(centres_x, centres_y), axis=-1)  # (ny, nx, 2)
         half_diagonal_m = cell_m / math.sqrt(2.0)
-        self._rows = (distance_to_shapes_m(centres, world.segments, world.circle_array) - half_diagonal_m).tolist()
+        centre_clearance_m = distance_to_shapes_m(centres, world.segments, world.circle_array)
+        self._rows = (centre_clearance_m - half_diagonal_m).tolist()
+        self._upper_rows = (centre_clearance_m + half_diagonal_m).tolist()
+
+    def _cell(self, x: float, y: float) -> tuple[int, int] | None:
+        """(row j, column i) of the cell holding the point (x, y), None outside the grid."""
+        i, j = math.floor((x - self._x_min) / self._cell_m), math.floor((y - self._y_min) / self._cell_m)
+        return (j, i) if 0 <= i < self._nx and 0 <= j < self._ny else None
 
     def lower_bound_m(self, x: float, y: float) -> float:
         """A lower bound [m] on the clearance of the point (x, y), -inf outside the grid."""
-        i, j = math.floor((x - self._x_min) / self._cell_m), math.floor((y - self._y_min) / self._cell_m)
-        if 0 <= i < self._nx and 0 <= j < self._ny:
-            return self._rows[j][i]
-        return -math.inf
+        cell = self._cell(x, y)
+        return -math.inf if cell is None else self._rows[cell[0]][cell[1]]
+
+    def upper_bound_m(self, x: float, y: float) -> float:
+        """An upper bound [m] on the clearance of the point (x, y), +inf outside the grid."""
+        cell = self._cell(x, y)
+        return math.inf if cell is None else self._upper_rows[cell[0]][cell[1]]
 
 
 class SimRobot(Robot):
@@ -458,8 +468,8 @@ class SimRobot(Robot):
         robot drove arcs of total length s, it is at least the last computed value minus s
         (``_clearance_moved``). When that bound beats the margin, the answer is True without
         looking; otherwise the world's clearance grid is asked for a bound, and when that falls
-        short too, the clearance is computed afresh: the answer is exactly the one the fresh
-        value gives.
+        short too and the grid's upper bound does not settle it (below the margin: False), the
+        clearance is computed afresh: the answer is exactly the one the fresh value gives.
         """
         known = self._clearance_known
         if known is not None and known[0] is self.world and known[1] > margin_m + _BOUND_SLACK_M:
@@ -471,6 +481,8 @@ class SimRobot(Robot):
         if bound > margin_m + _BOUND_SLACK_M:
             self._clearance_known = (self.world, bound)
             return True
+        if self._clearance_grid[1].upper_bound_m(x, y) < margin_m - _BOUND_SLACK_M:
+            return False  # the clearance falls short of the margin for certain: nothing to compute
         clearance = clearance_m(self.world, self._pose_true[:2])
         self._clearance_known = (self.world, clearance)
         return clearance > margin_m
@@ -530,14 +542,17 @@ class SimRobot(Robot):
     def _cast_scan(self, pose: np.ndarray, stamp_s: float) -> Scan:
         lidar, noise, revolution = self.lidar, self.noise, self._scan_revolution
         true_m = self._true_ranges(pose, revolution)
-        in_window = (true_m >= lidar.range_min_m) & (true_m <= lidar.range_max_m)
-        ranges = np.where(in_window, true_m, lidar.invalid_value)
+        # a beam returns (``returned``) when its true range lies in the window, its noisy range is
+        # not below the minimum and it does not drop out; every other beam reads the invalid value
+        returned = (true_m >= lidar.range_min_m) & (true_m <= lidar.range_max_m)
+        ranges = true_m
         if noise.lidar_range > 0.0:
-            sigma = noise.lidar_range * lidar.range_sigma_m(np.where(in_window, true_m, 0.0))
-            ranges = np.where(in_window, ranges + self._rng_lidar.normal(0.0, 1.0, ranges.size) * sigma, ranges)
-            ranges = np.where(ranges < lidar.range_min_m, lidar.invalid_value, ranges)
+            sigma = noise.lidar_range * lidar.range_sigma_m(np.where(returned, true_m, 0.0))
+            ranges = true_m + self._rng_lidar.normal(0.0, 1.0, true_m.size) * sigma
+            returned &= ranges >= lidar.range_min_m
         if noise.lidar_dropout > 0.0:
-            ranges = np.where(self._rng_lidar.random(ranges.size) < noise.lidar_dropout, lidar.invalid_value, ranges)
+            returned &= self._rng_lidar.random(true_m.size) >= noise.lidar_dropout
+        ranges = np.where(returned, ranges, lidar.invalid_value)
         return Scan(
             ranges,
             revolution.angle_min_rad,
