@@ -191,3 +191,32 @@ def test_footprint_clearance_analytic_cases():
     # touching: 0
     touching = World("touch", walls=(Wall((0.0, -1.0), (0.0, 1.0)),))
     assert footprint_clearance_m(touching, (0.0, 0.0, 0.0), BURGER) == 0.0
+
+
+def test_valid_is_the_range_window_and_a_fresh_mask_each_time():
+    ranges = np.array([0.0, np.nan, np.inf, -np.inf, 0.05, 0.12, 1.0, 3.5, 3.6])
+    scan = synthetic_scan(ranges)
+    expected = [False, False, False, False, False, True, True, True, False]
+    mask = scan.valid
+    assert mask.tolist() == expected
+    mask[:] = True  # the caller's own copy: the scan is not changed
+    assert scan.valid.tolist() == expected and len(scan.points_sensor()) == 3
+
+
+def test_closest_point_is_the_brute_force_nearest_in_the_field_of_view():
+    rng = np.random.default_rng(7)
+    for trial in range(200):
+        ranges = rng.choice([0.0, np.nan, 0.5, 1.0, 2.0, 3.0], 36) if trial % 4 == 0 else rng.uniform(0.0, 4.0, 36)
+        scan = synthetic_scan(ranges, angle_min=rng.uniform(-np.pi, np.pi), offset=(-0.032, 0.01))
+        fov = tuple(sorted(rng.uniform(-np.pi, np.pi, 2)))
+        for frame, points in (("robot", scan.points_robot()), ("sensor", scan.points_sensor())):
+            beams = [i for i in range(36) if scan.valid[i]]
+            seen = [(float(np.hypot(x, y)), k) for k, (x, y) in enumerate(points.tolist()) if fov[0] < np.arctan2(y, x) < fov[1]]
+            cp = closest_point(scan, fov, frame=frame)
+            if not seen:
+                assert cp is None
+                continue
+            distance, k = min(seen)  # the first of equal distances, as argmin takes
+            assert (cp.beam, cp.distance_m) == (beams[k], distance)
+            assert cp.point.tolist() == points[k].tolist()
+    assert closest_point(synthetic_scan(np.zeros(36))) is None  # no valid beam at all
