@@ -126,7 +126,7 @@ class WorldRays:
         hit = t >= 0.0
         hit &= u >= 0.0
         hit &= u <= 1.0
-        return np.min(t, axis=0, initial=np.inf, where=hit)
+        return np.where(hit, t, np.inf).min(axis=0)  # (a reduction with where= is several times slower)
 
     def _circles(self, ox, oy, dx, dy) -> np.ndarray:
         """The nearest root t >= 0 of  t^2 + 2 (f.d) t + |f|^2 - r^2 = 0,  f = o - c, per ray."""
@@ -137,7 +137,7 @@ class WorldRays:
         root = np.sqrt(b * b - c)  # NaN where the ray's line misses the circle
         t_near = -b - root
         t = np.where(t_near >= 0.0, t_near, -b + root)  # from inside a circle, the far root
-        return np.min(t, axis=0, initial=np.inf, where=t >= 0.0)
+        return np.where(t >= 0.0, t, np.inf).min(axis=0)
 
 
 def _segments_dense(ox, oy, dx, dy, segments) -> np.ndarray:
