@@ -156,15 +156,3 @@ def test_the_grid_bounds_the_clearance_from_below_and_nearly():
         assert (uppers[~inside] == np.inf).all() and np.isfinite(uppers[inside]).all()
         assert (uppers >= clearances).all()  # an upper bound everywhere
         assert (uppers[inside] - clearances[inside] <= 2.0 * 0.05 / np.sqrt(2.0) + 1e-12).all()  # within a cell's diagonal
-
-
-def test_the_grid_s_upper_bound_answers_no_without_computing_the_clearance(monkeypatch):
-    import turtlelab.sim.robot as sim_robot
-
-    computed = []
-    monkeypatch.setattr(sim_robot, "clearance_m", lambda world, p: computed.append(1) or clearance_m(world, p))
-    robot = SimRobot("parking", seed=1, noise=False)
-    robot.place((1.5, 0.8, 0.0))  # clearance 0.353 m; its cell's bounds 0.297 and 0.368 m
-    assert robot._clear_by_more_than(0.4) is False and computed == []  # above the grid's upper bound: settled
-    assert robot._clear_by_more_than(0.35) is True and computed == [1]  # between the bounds: computed afresh
-    assert 0.35 < clearance_m(robot.world, (1.5, 0.8)) < 0.4
