@@ -152,3 +152,7 @@ def test_the_grid_bounds_the_clearance_from_below_and_nearly():
         assert inside.mean() > 0.5 and (bounds[~inside] == -np.inf).all()  # no bound off the grid
         assert (bounds <= clearances).all()  # a lower bound everywhere
         assert (clearances[inside] - bounds[inside] <= 2.0 * 0.05 / np.sqrt(2.0) + 1e-12).all()  # and within a cell's diagonal
+        uppers = np.array([grid.upper_bound_m(x, y) for x, y in points.tolist()])
+        assert (uppers[~inside] == np.inf).all() and np.isfinite(uppers[inside]).all()
+        assert (uppers >= clearances).all()  # an upper bound everywhere
+        assert (uppers[inside] - clearances[inside] <= 2.0 * 0.05 / np.sqrt(2.0) + 1e-12).all()  # within a cell's diagonal
