@@ -60,7 +60,7 @@ def cast_rays_dense(origin_W, angles_W, segments, circles):
 def assert_same_bits(origin, angles, segments, circles=NO_CIRCLES, method="broad") -> np.ndarray:
     """``cast_rays(..., method=method)`` equals the dense oracle bit for bit; returns it."""
     got = cast_rays(origin, angles, segments, circles, method=method)
-    want = cast_rays_dense(origin, angles, segments, circles)
+    want = cast_rays_dense(origin, angles, segments, circles) + 0.0  # a ray from on a shape: +0.0 (cast_rays' docstring)
     assert got.shape == want.shape and got.dtype == want.dtype == np.float64
     same = got.view(np.uint64) == want.view(np.uint64)
     assert same.all(), f"{int((~same).sum())} rays differ, first at {np.flatnonzero(~same)[:5]}: {got[~same][:5]} vs {want[~same][:5]}"

@@ -56,6 +56,7 @@ def cast_rays_first(origin_W, angles_W, segments, circles):
 
 def assert_bitwise_equal(got: np.ndarray, want: np.ndarray) -> None:
     assert got.shape == want.shape and got.dtype == want.dtype == np.float64
+    want = want + 0.0  # a ray from on a shape: the oracle's zero has the sign its minimum met first, cast_rays' is +0.0
     same = got.view(np.uint64) == want.view(np.uint64)
     assert same.all(), f"{int((~same).sum())} rays differ, first at {np.flatnonzero(~same)[:5]}: {got[~same][:5]} vs {want[~same][:5]}"
 

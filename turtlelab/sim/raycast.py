@@ -47,7 +47,9 @@ def cast_rays(origin_W, angles_W, segments: np.ndarray, circles: np.ndarray, *, 
     """Distance [m] from ``origin_W`` (2,) along each world-frame angle (n,) to the nearest hit.
 
     ``segments`` is (S, 2, 2), ``circles`` is (C, 3) rows [cx, cy, r]. Rays that hit nothing
-    get +inf. The angles may come in any order, unevenly spaced, repeated or outside (-pi, pi].
+    get +inf, a ray that starts on a shape +0.0 (whatever the sign of zero the formulas give it:
+    the minimum of 0.0 and -0.0 depends on their order). The angles may come in any order,
+    unevenly spaced, repeated or outside (-pi, pi].
 
     ``method`` pairs rays with segments: ``"dense"`` tests every pair, ``"broad"`` only the
     rays inside each segment's arc, ``"auto"`` (the default) the faster of the two for S x n
@@ -80,7 +82,7 @@ def cast_rays(origin_W, angles_W, segments: np.ndarray, circles: np.ndarray, *, 
             t = np.where(t_near >= 0.0, t_near, -b + root)  # from inside a circle, the far root
             nearest = np.minimum(nearest, np.where(t >= 0.0, t, np.inf).min(axis=0))
 
-    return nearest
+    return nearest + 0.0  # -0.0 + 0.0 is +0.0
 
 
 class WorldRays:
@@ -111,6 +113,7 @@ class WorldRays:
             nearest = self._segments(ox, oy, dx, dy) if len(self.segments) else np.full(angles.shape, np.inf)
             if len(self.circles):
                 np.minimum(nearest, self._circles(ox, oy, dx, dy), out=nearest)
+        nearest += 0.0  # a ray that starts on a shape: +0.0, as cast_rays gives it
         return nearest
 
     def _segments(self, ox, oy, dx, dy) -> np.ndarray:
