@@ -66,4 +66,12 @@ def check_lab(name: str, world: str, tmp_path: Path, **options) -> None:
     notebook = ROOT / "labs" / name
     assert notebook.is_file(), f"{name} is listed but missing from labs/"
     result = run_notebook_on_ros(notebook, world, tmp_path, **options)
-    assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
+    assert result.returncode == 0, failure_report(result)
+
+
+def failure_report(result: subprocess.CompletedProcess) -> str:
+    """What a failed lab run says: its first failed cell's error (the later cells' errors often only
+    follow from it: a name the failed cell never defined), then the end of the output."""
+    first = result.stdout.find("FAILURES")
+    head = result.stdout[first : first + 5000] + "\n[...]\n" if first >= 0 else ""
+    return head + result.stdout[-3000:] + result.stderr[-2000:]
