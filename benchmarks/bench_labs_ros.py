@@ -34,6 +34,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests" / "robot"))  # the lab table the tests run
 
 from ros_lab_table import NOETIC_LABS, ROS2_LABS  # noqa: E402
+from ros_labs import nbval_command, ros_lab_env  # noqa: E402
 from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
 
 LABS = sorted([(name, lab) for table in (ROS2_LABS, NOETIC_LABS) for name, lab in table.items()], key=lambda entry: entry[0])  # CI's runs
@@ -46,18 +47,18 @@ def cpu_s() -> float:
 
 def run_lab(name: str, lab, backend: str) -> tuple[float, float, bool]:
     """(wall s, cpu s, passed) of one run of lab ``name`` (as ``lab`` says) under nbval on ``backend``."""
-    env = dict(os.environ, TURTLELAB_BACKEND=backend, TURTLELAB_QUICK="1")
-    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
-    command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-n0", "--nbval-lax", "--rootdir", str(ROOT), str(ROOT / "labs" / name)]
     bot = None
-    if backend == "ros":
+    if backend == "ros":  # the kernel's environment as the tests give it (tests/robot/ros_labs.py)
         bot = VirtualTurtleBot(world=lab.world, profile=lab.profile, port=0, seed=1, real_time_factor=lab.real_time_factor, lidar=lab.lidar).start()
-        env.update(TURTLELAB_ROS_HOST="127.0.0.1", TURTLELAB_ROS_PORT=str(bot.port), TURTLELAB_ROS_GROUND_TRUTH="1" if lab.ground_truth else "0")
-    env["TURTLELAB_LIDAR"] = lab.lidar  # the same LiDAR on both backends
+        env = ros_lab_env(bot.port, ground_truth=lab.ground_truth, lidar=lab.lidar)
+    else:
+        env = dict(os.environ, TURTLELAB_BACKEND="sim", TURTLELAB_LIDAR=lab.lidar)  # the same LiDAR on both backends
+        env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
+    env["TURTLELAB_QUICK"] = "1"
     wall0, cpu0 = time.monotonic(), cpu_s()
     try:
         with tempfile.TemporaryDirectory() as cwd:
-            result = subprocess.run(command, cwd=cwd, env=env, capture_output=True, text=True, timeout=900)
+            result = subprocess.run(nbval_command(ROOT / "labs" / name), cwd=cwd, env=env, capture_output=True, text=True, timeout=900)
     finally:
         if bot is not None:
             bot.stop()

@@ -43,6 +43,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests" / "robot"))
 
 from ros_lab_table import NOETIC_LABS, ROS2_LABS  # noqa: E402
+from ros_labs import nbval_command, ros_lab_env  # noqa: E402
 from turtlelab.ros.messages import stamp_seconds  # noqa: E402
 from turtlelab.sim.server import VirtualTurtleBot  # noqa: E402
 
@@ -102,15 +103,10 @@ def run_lab(name: str, lab, rate: float) -> dict:
         bot = VirtualTurtleBot(world=lab.world, profile=lab.profile, port=0, seed=1, real_time_factor=rate, lidar=lab.lidar)
         published, arrived = served(bot)
         out = str(Path(scratch, "probe"))
-        env = dict(os.environ, TURTLELAB_BACKEND="ros", TURTLELAB_ROS_HOST="127.0.0.1", TURTLELAB_LIDAR=lab.lidar, LATENCY_PROBE_OUT=out)
-        env["TURTLELAB_ROS_GROUND_TRUTH"] = "1" if lab.ground_truth else "0"
-        env["TURTLELAB_ROS_CLOCK_TIMEOUT"] = "3"  # as the tests (tests/robot/ros_labs.py)
-        env["PYTHONPATH"] = os.pathsep.join(filter(None, [scratch, str(ROOT), os.environ.get("PYTHONPATH")]))
-        command = [sys.executable, "-m", "pytest", "-q", "-n0", "-p", "no:cacheprovider", "--nbval-lax", "--rootdir", str(ROOT), str(ROOT / "labs" / name)]
         with bot:
-            env["TURTLELAB_ROS_PORT"] = str(bot.port)
+            env = dict(ros_lab_env(bot.port, ground_truth=lab.ground_truth, lidar=lab.lidar, path_first=(scratch,)), LATENCY_PROBE_OUT=out)
             wall0 = time.monotonic()
-            result = subprocess.run(command, cwd=scratch, env=env, capture_output=True, text=True, timeout=900)
+            result = subprocess.run(nbval_command(ROOT / "labs" / name), cwd=scratch, env=env, capture_output=True, text=True, timeout=900)
             wall = time.monotonic() - wall0
         sent = [json.loads(line) for path in Path(scratch).glob("probe.*") for line in Path(path).read_text().splitlines()]
     arrivals = sorted(arrived)

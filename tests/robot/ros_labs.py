@@ -27,15 +27,7 @@ def run_notebook_on_ros(
 ) -> subprocess.CompletedProcess:
     """Run ``notebook`` under nbval against a virtual robot; with ``connects``, fails unless the kernel really connected to it."""
     with VirtualTurtleBot(world=world, profile=profile, port=0, seed=1, real_time_factor=real_time_factor, lidar=lidar) as bot:
-        env = dict(os.environ, TURTLELAB_BACKEND="ros", TURTLELAB_ROS_HOST="127.0.0.1", TURTLELAB_ROS_PORT=str(bot.port))
-        env["TURTLELAB_ROS_GROUND_TRUTH"] = "1" if ground_truth else "0"
-        env["TURTLELAB_LIDAR"] = lidar  # the robot's LiDAR, as a student names it: the scan consumers take its noise model
-        # this process serves the robot: a loaded machine that does not run it for half a second
-        # freezes its /clock, and with it the simulated robot, which then moves no more than the
-        # clock does; the safety layer's 0.5 s default for a silent clock (tested in
-        # test_ros_sim_time.py) would stop the lab there, so the labs allow 3 s of wall time
-        env["TURTLELAB_ROS_CLOCK_TIMEOUT"] = "3"
-        env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
+        env = ros_lab_env(bot.port, ground_truth=ground_truth, lidar=lidar)
         most_clients, done = [0], threading.Event()
 
         def count_clients():
@@ -46,8 +38,7 @@ def run_notebook_on_ros(
         watcher.start()
         try:
             result = subprocess.run(
-                # one kernel, no workers of its own: the suite's workers already share the machine
-                [sys.executable, "-m", "pytest", "-q", "-n0", "-p", "no:cacheprovider", "--nbval-lax", "--rootdir", str(ROOT), str(notebook)],
+                nbval_command(notebook),
                 cwd=tmp_path,  # a notebook never depends on the working directory
                 env=env,
                 capture_output=True,
@@ -60,6 +51,28 @@ def run_notebook_on_ros(
     if connects:
         assert most_clients[0] >= 1, "the notebook never connected to the virtual robot"
     return result
+
+
+def ros_lab_env(port: int, *, ground_truth: bool, lidar: str, path_first: tuple[str, ...] = ()) -> dict[str, str]:
+    """The environment of a lab's kernel on the ros backend, against the virtual robot on 127.0.0.1:``port``.
+
+    ``path_first``: folders put on ``PYTHONPATH`` before the checkout (a benchmark's probe).
+    """
+    env = dict(os.environ, TURTLELAB_BACKEND="ros", TURTLELAB_ROS_HOST="127.0.0.1", TURTLELAB_ROS_PORT=str(port))
+    env["TURTLELAB_ROS_GROUND_TRUTH"] = "1" if ground_truth else "0"
+    env["TURTLELAB_LIDAR"] = lidar  # the robot's LiDAR, as a student names it: the scan consumers take its noise model
+    # this process serves the robot: a loaded machine that does not run it for half a second
+    # freezes its /clock, and with it the simulated robot, which then moves no more than the
+    # clock does; the safety layer's 0.5 s default for a silent clock (tested in
+    # test_ros_sim_time.py) would stop the lab there, so the labs allow 3 s of wall time
+    env["TURTLELAB_ROS_CLOCK_TIMEOUT"] = "3"
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [*path_first, str(ROOT), os.environ.get("PYTHONPATH")]))
+    return env
+
+
+def nbval_command(notebook: Path) -> list[str]:
+    """One lab under nbval in a fresh kernel, with no workers of its own (the suite's workers already share the machine)."""
+    return [sys.executable, "-m", "pytest", "-q", "-n0", "-p", "no:cacheprovider", "--nbval-lax", "--rootdir", str(ROOT), str(notebook)]
 
 
 def check_lab(name: str, world: str, tmp_path: Path, **options) -> None:
